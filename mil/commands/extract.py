@@ -1,14 +1,110 @@
-"""`mil extract` (placeholder until implemented)."""
+"""`mil extract HIGHD_DIR --out DIR`: aggressive cut-ins -> events, features, scenarios."""
 from __future__ import annotations
 
-HELP = "extract (not implemented yet)"
+import argparse
+
+HELP = "find aggressive cut-ins in highD(-format) recordings; write events, features, scenarios"
+
+# CLI flag -> CutinCriteria field (defaults and their sources: mil.cutin.CutinCriteria)
+_THRESHOLDS = {
+    "max_thw_s": (float, "max THW of the SV to the PV at the lane change [s]"),
+    "min_sv_decel_mps2": (float, "min strongest SV deceleration after the lane change [m/s^2]"),
+    "decel_window_s": (float, "window after the lane change for that deceleration [s]"),
+    "min_frames_before": (int, "frames both vehicles must be observed before the lane change"),
+    "min_frames_after": (int, "frames both vehicles must be observed after the lane change"),
+    "min_pv_in_lane_frames": (int, "frames the PV must stay in the SV's lane"),
+    "min_gap_m": (float, "min bumper-to-bumper gap at the lane change [m]"),
+    "max_gap_m": (float, "max gap at the lane change [m] (default: no bound)"),
+    "max_ttc_s": (float, "max TTC at the lane change [s] (default: no bound)"),
+    "min_v_sv_mps": (float, "min SV speed at the lane change [m/s]"),
+}
 
 
-def add_arguments(parser):
-    pass
+def _id_list(text: str) -> list[int]:
+    ids = []
+    try:
+        for part in text.replace(" ", "").split(","):
+            if "-" in part:
+                a, b = (int(x) for x in part.split("-", 1))
+                ids += list(range(a, b + 1))
+            elif part:
+                ids.append(int(part))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a list of recording ids (e.g. 1,2,5 or 1-3)") from None
+    return ids
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from mil.cutin import CutinCriteria
+    from mil.cutin_features import DEFAULT_WINDOW_AFTER, DEFAULT_WINDOW_BEFORE
+
+    parser.add_argument("highd_dir", metavar="HIGHD_DIR", help="folder with XX_tracks.csv, ...")
+    parser.add_argument("--out", required=True, metavar="DIR",
+                        help="output folder (events.csv, features.csv, extract.json, scenarios/)")
+    parser.add_argument("--scenarios-dir", metavar="D",
+                        help="where the scenarios go (default DIR/scenarios)")
+    parser.add_argument("--no-scenarios", action="store_true", help="write no scenarios")
+    parser.add_argument("--window-before", type=int, default=DEFAULT_WINDOW_BEFORE, metavar="N",
+                        help=f"features.csv frames before the lane change (default "
+                             f"{DEFAULT_WINDOW_BEFORE}; the study used 40)")
+    parser.add_argument("--window-after", type=int, default=DEFAULT_WINDOW_AFTER, metavar="N",
+                        help=f"features.csv frames after (default {DEFAULT_WINDOW_AFTER})")
+    parser.add_argument("--recordings", type=_id_list, metavar="IDS",
+                        help="only these recordings, e.g. 1,2,5 or 1-3 (default all)")
+    defaults = CutinCriteria()
+    g = parser.add_argument_group("cut-in thresholds (mil.cutin.CutinCriteria)")
+    for name, (typ, text) in _THRESHOLDS.items():
+        default = getattr(defaults, name)
+        g.add_argument("--" + name.replace("_", "-"), type=typ, default=None, metavar="X",
+                       help=f"{text} (default {default})")
+    s = parser.add_argument_group("scenarios")
+    s.add_argument("--scenario-before-s", type=float, default=4.0, metavar="S",
+                   help="scenario start before the lane change [s] (default 4.0)")
+    s.add_argument("--scenario-after-s", type=float, default=12.0, metavar="S",
+                   help="scenario end after the lane change [s] (default 12.0)")
+    s.add_argument("--controller", default="lstm_mpc", help="default system of the scenarios")
+    s.add_argument("--source-kind", choices=("synthetic", "highd"),
+                   help="provenance kind (default: synthetic if HIGHD_DIR has "
+                        "injected_cutins.csv, else highd)")
+    s.add_argument("--dataset", help="provenance text for source.dataset (default HIGHD_DIR)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def run(args) -> int:
-    from mil.errors import MilError
+    import re
+    from pathlib import Path
 
-    raise MilError("mil extract is not implemented yet")
+    from mil.cutin import CutinCriteria
+    from mil.cutin_scenarios import ScenarioOptions
+    from mil.errors import Problem, ValidationError
+    from mil.extract import INJECTED_FILE, extract
+
+    overrides = {k: getattr(args, k) for k in _THRESHOLDS if getattr(args, k) is not None}
+    criteria = CutinCriteria(**overrides)
+    problems = criteria.problems(source="command line")
+    for name in ("scenario_before_s", "scenario_after_s"):
+        v = getattr(args, name)
+        if not v >= 0 or v > 600:
+            problems.append(Problem("command line", "--" + name.replace("_", "-"), f"is {v}",
+                                    "seconds in [0, 600]"))
+    if not re.match(r"^[a-z0-9_]+$", args.controller):
+        problems.append(Problem("command line", "--controller", f"is {args.controller!r}",
+                                "a system name such as mpc, lstm, lstm_mpc, human"))
+    if problems:
+        raise ValidationError(problems)
+    folder = Path(args.highd_dir)
+    kind = args.source_kind or ("synthetic" if (folder / INJECTED_FILE).is_file() else "highd")
+    options = ScenarioOptions(before_s=args.scenario_before_s, after_s=args.scenario_after_s,
+                              controller=args.controller, source_kind=kind,
+                              dataset=args.dataset or str(folder))
+    result = extract(folder, args.out, scenarios_dir=args.scenarios_dir, criteria=criteria,
+                     window_before=args.window_before, window_after=args.window_after,
+                     scenario_options=options, recordings=args.recordings,
+                     with_scenarios=not args.no_scenarios, progress=not args.no_progress)
+    scen = args.scenarios_dir or str(Path(args.out) / "scenarios")
+    print(f"{len(result.events)} cut-ins in {len(result.recordings)} recording(s) "
+          f"({result.n_track_rows} track rows): {Path(args.out) / 'events.csv'}, "
+          f"{Path(args.out) / 'features.csv'} ({len(result.features)} rows)"
+          + ("" if args.no_scenarios else f", {len(result.scenarios)} scenarios in {scen}"))
+    return 0

@@ -1,0 +1,174 @@
+"""``mil extract``: highD-format recordings -> events.csv, features.csv, one scenario per event.
+
+Everything is computed before anything is written; outputs are written into a temporary
+folder next to the destination and then moved into place, so a failing run never leaves
+half-written files.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Iterable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from mil.cutin import EVENT_COLUMNS, CutinCriteria, TrackIndex, detect_cutins
+from mil.cutin_features import (
+    DEFAULT_WINDOW_AFTER,
+    DEFAULT_WINDOW_BEFORE,
+    FEATURE_COLUMNS,
+    cutin_features,
+)
+from mil.cutin_scenarios import ScenarioOptions, cutin_scenarios
+from mil.errors import InputError, Problem, ValidationError
+from mil.scenario import Scenario, write_scenario
+
+INJECTED_FILE = "injected_cutins.csv"  # written by `mil synth` next to the recordings
+
+
+@dataclass
+class ExtractResult:
+    """What ``extract`` found and wrote."""
+
+    events: pd.DataFrame
+    features: pd.DataFrame
+    scenarios: list[Scenario] = field(default_factory=list)
+    recordings: list[int] = field(default_factory=list)
+    n_track_rows: int = 0
+    files: list[Path] = field(default_factory=list)
+
+
+def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinCriteria | None = None,
+                window_before: int = DEFAULT_WINDOW_BEFORE,
+                window_after: int = DEFAULT_WINDOW_AFTER,
+                scenario_options: ScenarioOptions | None = None,
+                recordings: Iterable[int] | None = None, with_scenarios: bool = True,
+                progress: bool = False) -> ExtractResult:
+    """Read the recordings of ``highd_dir`` one at a time and extract their cut-ins.
+
+    Validation problems of all recordings are collected and raised together.
+    """
+    from mil import highd  # reader: the only place that knows highD's names
+
+    folder = Path(highd_dir)
+    crit = (criteria or CutinCriteria()).validate()
+    problems = []
+    for name, value in (("window_before", window_before), ("window_after", window_after)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            problems.append(Problem("options", name, f"is {value!r}", "a whole number of frames >= 0"))
+    if problems:
+        raise ValidationError(problems)
+    if not folder.is_dir():
+        raise InputError("folder not found (expected a folder of highD recordings "
+                         "XX_tracks.csv, XX_tracksMeta.csv, XX_recordingMeta.csv)", file=str(folder))
+    available = highd.list_recording_ids(folder)
+    if not available:
+        raise InputError("no highD recordings found (expected files named XX_tracks.csv, "
+                         "XX_tracksMeta.csv, XX_recordingMeta.csv)", file=str(folder))
+    ids = available if recordings is None else sorted({int(i) for i in recordings})
+    missing = [i for i in ids if i not in available]
+    if missing:
+        raise InputError(f"recordings {missing} are not in the folder (it has "
+                         f"{', '.join(map(str, available))})", file=str(folder), field="--recordings")
+    opt = scenario_options or ScenarioOptions(
+        source_kind="synthetic" if (folder / INJECTED_FILE).is_file() else "highd",
+        dataset=str(folder))
+
+    from tqdm import tqdm
+
+    events, features, scenarios, errors = [], [], [], []
+    n_rows = 0
+    for rid in tqdm(ids, desc="extracting cut-ins", unit="rec", disable=not progress):
+        try:
+            rec = highd.read_recording(folder, rid)
+        except ValidationError as exc:
+            errors.extend(exc.problems)
+            continue
+        idx = TrackIndex(rec.tracks, file=str(rec.files.get("tracks", folder)))
+        ev = detect_cutins(rec, crit, idx)
+        n_rows += len(rec.tracks)
+        events.append(ev)
+        features.append(cutin_features(rec, ev, window_before, window_after, idx))
+        if with_scenarios:
+            scenarios += cutin_scenarios(rec, ev, opt, idx)
+    if errors:
+        raise ValidationError(errors)
+    ev_all = pd.concat(events, ignore_index=True) if events else pd.DataFrame(columns=EVENT_COLUMNS)
+    ft_all = (pd.concat(features, ignore_index=True) if features
+              else pd.DataFrame(columns=FEATURE_COLUMNS))
+    return ExtractResult(ev_all, ft_all, scenarios, list(ids), n_rows)
+
+
+def _move_into_place(tmp_root: Path, dest_root: Path) -> list[Path]:
+    moved = []
+    dest_root.mkdir(parents=True, exist_ok=True)
+    for src in sorted(tmp_root.iterdir()):
+        dst = dest_root / src.name
+        try:
+            os.replace(src, dst)
+        except OSError:  # another file system
+            shutil.move(str(src), str(dst))
+        moved.append(dst)
+    return moved
+
+
+def write_outputs(result: ExtractResult, out_dir: str | os.PathLike,
+                  scenarios_dir: str | os.PathLike | None = None,
+                  settings: dict | None = None) -> list[Path]:
+    """Write events.csv, features.csv, extract.json and the scenarios, atomically per file.
+
+    Files of the same name are replaced; other files in the folders are left alone.
+    """
+    out = Path(out_dir)
+    scen = Path(scenarios_dir) if scenarios_dir is not None else out / "scenarios"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp_out = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    tmp_scen = Path(tempfile.mkdtemp(prefix=f".{out.name}-scenarios.", dir=out.parent))
+    try:
+        result.events.to_csv(tmp_out / "events.csv", index=False, float_format="%.6g",
+                             lineterminator="\n")
+        result.features.to_csv(tmp_out / "features.csv", index=False, float_format="%.6g",
+                               lineterminator="\n")
+        meta = {"recordings": result.recordings, "n_events": len(result.events),
+                "n_feature_rows": len(result.features), "n_track_rows": result.n_track_rows,
+                "n_scenarios": len(result.scenarios), **(settings or {})}
+        (tmp_out / "extract.json").write_text(json.dumps(meta, indent=2, default=str) + "\n")
+        for sc in result.scenarios:
+            write_scenario(sc, tmp_scen / f"{sc.name}.yaml")
+        files = _move_into_place(tmp_out, out)
+        if result.scenarios:
+            files += _move_into_place(tmp_scen, scen)
+        return files
+    finally:
+        shutil.rmtree(tmp_out, ignore_errors=True)
+        shutil.rmtree(tmp_scen, ignore_errors=True)
+
+
+def extract(highd_dir: str | os.PathLike, out_dir: str | os.PathLike, *,
+            scenarios_dir: str | os.PathLike | None = None,
+            criteria: CutinCriteria | None = None,
+            window_before: int = DEFAULT_WINDOW_BEFORE, window_after: int = DEFAULT_WINDOW_AFTER,
+            scenario_options: ScenarioOptions | None = None,
+            recordings: Iterable[int] | None = None, with_scenarios: bool = True,
+            progress: bool = False) -> ExtractResult:
+    """Find the aggressive cut-ins of ``highd_dir`` and write them to ``out_dir``.
+
+    Writes ``out_dir/events.csv`` (one row per event), ``out_dir/features.csv`` (per frame,
+    ``window_before``/``window_after`` frames around the lane change, clipped to what is
+    observed), ``out_dir/extract.json`` (settings and counts) and one scenario per event in
+    ``scenarios_dir`` (default ``out_dir/scenarios``).
+    """
+    crit = criteria or CutinCriteria()
+    result = find_cutins(highd_dir, criteria=crit, window_before=window_before,
+                         window_after=window_after, scenario_options=scenario_options,
+                         recordings=recordings, with_scenarios=with_scenarios, progress=progress)
+    settings = {"highd_dir": str(highd_dir), "criteria": crit.as_dict(),
+                "window_before": window_before, "window_after": window_after,
+                "scenario_options": asdict(scenario_options) if scenario_options else None}
+    result.files = write_outputs(result, out_dir, scenarios_dir if with_scenarios else None,
+                                 settings)
+    return result

@@ -1,0 +1,75 @@
+"""`mil extract` end to end: bad input exits 2 with a clear message and writes nothing."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from mil.cli import main
+
+
+def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
+    try:
+        code = main(list(argv))
+    except SystemExit as exc:  # argparse errors
+        code = exc.code
+    cap = capsys.readouterr()
+    return code, cap.out, cap.err
+
+
+def test_missing_folder(tmp_path: Path, capsys):
+    out = tmp_path / "out"
+    code, _, err = run_cli(capsys, "extract", str(tmp_path / "nope"), "--out", str(out))
+    assert code == 2
+    assert "nope" in err and "folder not found" in err and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_no_recordings(tmp_path: Path, capsys):
+    (tmp_path / "data").mkdir()
+    (tmp_path / "data" / "notes.txt").write_text("nothing here")
+    out = tmp_path / "out"
+    code, _, err = run_cli(capsys, "extract", str(tmp_path / "data"), "--out", str(out))
+    assert code == 2 and "no highD recordings found" in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("flag,value,text", [
+    ("--max-thw-s", "-0.5", "max_thw_s"),
+    ("--min-frames-before", "-3", "min_frames_before"),
+    ("--scenario-after-s", "-1", "--scenario-after-s"),
+])
+def test_bad_threshold(tmp_path: Path, capsys, flag, value, text):
+    (tmp_path / "data").mkdir()
+    out = tmp_path / "out"
+    code, _, err = run_cli(capsys, "extract", str(tmp_path / "data"), "--out", str(out), flag, value)
+    assert code == 2 and text in err and "expected" in err
+    assert not out.exists()
+
+
+def test_threshold_not_a_number(tmp_path: Path, capsys):
+    code, _, err = run_cli(capsys, "extract", str(tmp_path), "--out", str(tmp_path / "o"),
+                           "--max-thw-s", "fast")
+    assert code == 2 and "--max-thw-s" in err
+
+
+def test_unknown_recording_id(tmp_path: Path, capsys):
+    (tmp_path / "data").mkdir()
+    (tmp_path / "data" / "01_tracks.csv").write_text("frame,id\n")
+    code, _, err = run_cli(capsys, "extract", str(tmp_path / "data"), "--out",
+                           str(tmp_path / "o"), "--recordings", "1,7")
+    assert code == 2 and "[7]" in err and "--recordings" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_malformed_recording_writes_nothing(tmp_path: Path, capsys):
+    data = tmp_path / "data"
+    data.mkdir()
+    (data / "01_tracks.csv").write_text("frame,id,x\n1,1,abc\n")
+    (data / "01_tracksMeta.csv").write_text("id\n1\n")
+    (data / "01_recordingMeta.csv").write_text("id\n1\n")
+    out = tmp_path / "out"
+    code, _, err = run_cli(capsys, "extract", str(data), "--out", str(out))
+    assert code == 2 and "01_tracks.csv" in err and "Traceback" not in err
+    assert not out.exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["data"]  # no temp folders left behind
