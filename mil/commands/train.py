@@ -1,14 +1,66 @@
-"""`mil train` (placeholder until implemented)."""
+"""`mil train`: train one predictor (default: the LSTM) and export it for the predictor FMU."""
 from __future__ import annotations
 
-HELP = "train (not implemented yet)"
+HELP = "train the LSTM (or ANN) predictor on the extraction output and export numpy weights"
 
 
-def add_arguments(parser):
-    pass
+def add_arguments(parser) -> None:
+    parser.add_argument("--data", default="training/data",
+                        help="folder with events.csv + features.csv (default: %(default)s)")
+    parser.add_argument("--out", default="reports/training/train",
+                        help="output folder for checkpoint and history (default: %(default)s)")
+    parser.add_argument("--model", default="lstm", choices=("lstm", "ann"))
+    parser.add_argument("--features", default="relative",
+                        help="feature set: 'relative' (default), 'study', or comma-separated names")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--lr", type=float, default=1e-4, help="Adam learning rate (the study's)")
+    parser.add_argument("--batch-size", type=int, default=8)
+    parser.add_argument("--max-epochs", type=int, default=300)
+    parser.add_argument("--patience", type=int, default=5,
+                        help="early stopping: epochs without validation improvement")
+    parser.add_argument("--max-minutes", type=float, default=None, help="wall-clock cap")
+    parser.add_argument("--split", default="event", choices=("event", "recording"))
+    parser.add_argument("--device", default="auto", choices=("auto", "cpu", "cuda"))
+    parser.add_argument("--threads", type=int, default=2, help="torch CPU threads")
+    parser.add_argument("--export", default=None, metavar="DIR",
+                        help="also write weights.npz + meta.json here (LSTM only), e.g. "
+                             "fmus/predictor/resources")
+    parser.add_argument("--no-progress", action="store_true")
 
 
 def run(args) -> int:
-    from mil.errors import MilError
+    import json
+    import math
+    from pathlib import Path
 
-    raise MilError("mil train is not implemented yet")
+    from training.dataset import load_dataset, split_events
+    from training.export import export_lstm
+    from training.train import TrainConfig, save_checkpoint, train_model
+
+    if args.batch_size < 1 or args.max_epochs < 1 or args.patience < 1:
+        from mil.errors import InputError
+
+        raise InputError("--batch-size, --max-epochs and --patience must be ≥ 1")
+    ds = load_dataset(args.data, args.features)
+    split = split_events(ds, by=args.split)
+    cfg = TrainConfig(model=args.model, lr=args.lr, batch_size=args.batch_size,
+                      max_epochs=args.max_epochs, patience=args.patience, seed=args.seed,
+                      device=args.device, threads=args.threads, max_minutes=args.max_minutes)
+    res = train_model(ds, split, cfg, progress=not args.no_progress)
+    out = Path(args.out)
+    ckpt_path = save_checkpoint(res.checkpoint, out / f"{args.model}_seed{args.seed}.pt")
+    (out / "history.json").write_text(json.dumps(res.history, indent=1) + "\n")
+    m = res.checkpoint["metrics"]
+    best = m["best_val_rmse_mps2"]
+    print(f"{args.model} seed {args.seed}: {m['epochs']} epochs in {res.seconds:.1f} s, "
+          f"best epoch {res.best_epoch}, validation RMSE "
+          f"{best if best is None else f'{best:.4f}'} m/s² ({res.stop_reason}); "
+          f"{len(split.train)}/{len(split.val)}/{len(split.test)} train/val/test events")
+    print(f"checkpoint: {ckpt_path}")
+    if args.model == "lstm":
+        target = Path(args.export) if args.export else out / "predictor"
+        export_lstm(res.model, res.checkpoint, target)
+        print(f"predictor resources: {target}/weights.npz, {target}/meta.json")
+    if best is None or not math.isfinite(best):
+        return 3
+    return 0

@@ -1,0 +1,259 @@
+"""`mil evaluate`: every predictor on the held-out events, over several seeds.
+
+Metrics (all on the test events of the event split, never seen in training or early
+stopping), pooled over every (frame, horizon) pair whose target lies inside the event's
+recorded window:
+- RMSE and MAE [m/s²] of the predicted SV acceleration, overall and per horizon;
+- accuracy [%] = 100 · (1 − RMSE / R), R = max − min of the measured SV acceleration over
+  the test events (the study quotes "accuracy" without defining it; this is our reading).
+The networks are retrained per seed (seeds change initialisation and batch order, not the
+split); deterministic baselines give one value repeated per seed (std 0).
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from mil.errors import InputError
+from training.dataset import (
+    DEFAULT_FEATURE_SET,
+    SPLIT_SEED,
+    EventSequence,
+    load_dataset,
+    split_events,
+)
+from training.train import (
+    TrainConfig,
+    check_compatible,
+    load_checkpoint,
+    predict,
+    save_checkpoint,
+    train_model,
+)
+
+NET_MODELS = ("lstm", "ann")
+BASELINES = ("mpc", "zero", "constant_accel", "idm")
+ALL_MODELS = NET_MODELS + BASELINES
+ACCURACY_DEFINITION = ("100 * (1 - RMSE / R), R = max - min of the measured SV acceleration "
+                       "over the test events")
+METRICS_SCHEMA = "mil.training_metrics/1"
+
+
+def horizon_key(h: float) -> str:
+    return str(round(float(h), 3))
+
+
+def score(preds: list[np.ndarray], seqs: list[EventSequence], horizon_s: list[float],
+          range_mps2: float) -> dict:
+    """RMSE, MAE, accuracy and per-horizon RMSE/MAE over all valid (frame, horizon) pairs."""
+    err = np.concatenate([(p - s.targets) for p, s in zip(preds, seqs, strict=True)])
+    mask = np.concatenate([s.mask for s in seqs])
+    e = err[mask]
+    rmse = float(np.sqrt(np.mean(e ** 2)))
+    by_h_rmse, by_h_mae = {}, {}
+    for j, h in enumerate(horizon_s):
+        ej = err[mask[:, j], j]
+        by_h_rmse[horizon_key(h)] = float(np.sqrt(np.mean(ej ** 2))) if ej.size else None
+        by_h_mae[horizon_key(h)] = float(np.mean(np.abs(ej))) if ej.size else None
+    return {"rmse": rmse, "mae": float(np.mean(np.abs(e))),
+            "accuracy_pct": 100.0 * (1.0 - rmse / range_mps2),
+            "rmse_by_horizon_s": by_h_rmse, "mae_by_horizon_s": by_h_mae, "n_pairs": int(e.size)}
+
+
+def _mean_std(values: list[float]) -> dict:
+    arr = np.asarray(values, dtype=float)
+    # Sample standard deviation over seeds (ddof = 1); 0 for a single value.
+    std = float(arr.std(ddof=1)) if arr.size > 1 else 0.0
+    return {"mean": float(arr.mean()), "std": std, "per_seed": [float(v) for v in arr]}
+
+
+def aggregate(per_seed: list[dict], horizon_s: list[float]) -> dict:
+    out = {k: _mean_std([s[k] for s in per_seed]) for k in ("rmse", "mae", "accuracy_pct")}
+    out["rmse_by_horizon_s"] = {}
+    out["mae_by_horizon_s"] = {}
+    for h in horizon_s:
+        key = horizon_key(h)
+        for name in ("rmse_by_horizon_s", "mae_by_horizon_s"):
+            vals = [s[name][key] for s in per_seed if s[name][key] is not None]
+            if vals:
+                ms = _mean_std(vals)
+                out[name][key] = {"mean": ms["mean"], "std": ms["std"]}
+    return out
+
+
+@dataclass
+class EvalConfig:
+    data_dir: Path = Path("training/data")
+    out_dir: Path = Path("reports/training")
+    seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    models: list[str] = field(default_factory=lambda: list(ALL_MODELS))
+    features: str = DEFAULT_FEATURE_SET
+    split_by: str = "event"
+    split_seed: int = SPLIT_SEED
+    train: TrainConfig = field(default_factory=TrainConfig)
+    checkpoints_dir: Path | None = None  # reuse <model>_seed<N>.pt found here
+    progress: bool = True
+    n_example_events: int = 4
+
+
+def acceptance_checks(models: dict) -> list[dict]:
+    """The issue's acceptance criteria, evaluated on the measured means (reported, not tuned)."""
+    checks = []
+    if "lstm" not in models:
+        return checks
+    lstm = models["lstm"]
+    for other in ("ann", "mpc", "zero"):
+        if other in models:
+            checks.append({"check": f"lstm RMSE < {other} RMSE",
+                           "lstm": lstm["rmse"]["mean"], other: models[other]["rmse"]["mean"],
+                           "pass": lstm["rmse"]["mean"] < models[other]["rmse"]["mean"]})
+    if "constant_accel" in models:
+        ca = models["constant_accel"]["rmse_by_horizon_s"]
+        for key, v in lstm["rmse_by_horizon_s"].items():
+            if float(key) >= 1.0 and key in ca:
+                checks.append({"check": f"lstm RMSE < constant_accel RMSE at {key} s",
+                               "lstm": v["mean"], "constant_accel": ca[key]["mean"],
+                               "pass": v["mean"] < ca[key]["mean"]})
+    return checks
+
+
+def run_evaluation(cfg: EvalConfig) -> dict:
+    """Train (or load) the nets per seed, run the baselines, write metrics.json + report."""
+    unknown = [m for m in cfg.models if m not in ALL_MODELS]
+    if unknown:
+        raise InputError(f"unknown model(s) {unknown} (expected some of {list(ALL_MODELS)})",
+                         field="--model")
+    if not cfg.seeds:
+        raise InputError("at least one seed is needed", field="--seeds")
+    t_start = time.perf_counter()
+    ds = load_dataset(cfg.data_dir, cfg.features)
+    split = split_events(ds, by=cfg.split_by, seed=cfg.split_seed)
+    train_seqs, test_seqs = ds.subset(split.train), ds.subset(split.test)
+    a_test = np.concatenate([s.raw["a_sv_mps2"] for s in test_seqs])
+    range_mps2 = float(a_test.max() - a_test.min())
+    if not range_mps2 > 0:
+        raise InputError("the measured SV acceleration is constant on the test events; "
+                         "accuracy is undefined", file=str(cfg.data_dir))
+    out = Path(cfg.out_dir)
+    (out / "checkpoints").mkdir(parents=True, exist_ok=True)
+
+    per_seed: dict[str, list[dict]] = {m: [] for m in cfg.models}
+    curves: dict[str, dict[int, list[dict]]] = {m: {} for m in NET_MODELS if m in cfg.models}
+    training: dict[str, dict[str, dict]] = {m: {} for m in curves}
+    examples: dict[str, list[np.ndarray]] = {}
+    skipped: dict[str, str] = {}
+    hz = ds.horizon_s
+
+    for seed in cfg.seeds:
+        for m in [x for x in NET_MODELS if x in cfg.models]:
+            ckpt_path = out / "checkpoints" / f"{m}_seed{seed}.pt"
+            reuse = cfg.checkpoints_dir and (Path(cfg.checkpoints_dir) / ckpt_path.name).is_file()
+            if reuse:
+                src = Path(cfg.checkpoints_dir) / ckpt_path.name
+                model, ckpt = load_checkpoint(src)
+                check_compatible(ckpt, ds, str(src))
+            else:
+                res = train_model(ds, split, replace(cfg.train, model=m, seed=seed),
+                                  progress=cfg.progress)
+                model, ckpt = res.model, res.checkpoint
+            preds = predict(model, ckpt, test_seqs)
+            sc = score(preds, test_seqs, hz, range_mps2)
+            ckpt["metrics"] = {**ckpt.get("metrics", {}), "test_rmse_mps2": sc["rmse"],
+                               "test_mae_mps2": sc["mae"], "test_accuracy_pct": sc["accuracy_pct"]}
+            if not reuse:
+                save_checkpoint(ckpt, ckpt_path)
+            per_seed[m].append(sc)
+            curves[m][seed] = ckpt.get("train_history", [])
+            training[m][str(seed)] = {k: ckpt["metrics"].get(k) for k in
+                                      ("epochs", "best_epoch", "best_val_rmse_mps2",
+                                       "stop_reason", "train_seconds", "device")}
+            if seed == cfg.seeds[0]:
+                examples[m] = preds
+
+    baseline_info: dict[str, dict] = {}
+    for m in [x for x in BASELINES if x in cfg.models]:
+        preds = _baseline_predictions(m, train_seqs, test_seqs, hz, cfg, baseline_info, skipped)
+        if preds is None:
+            per_seed.pop(m)
+            continue
+        sc = score(preds, test_seqs, hz, range_mps2)
+        per_seed[m] = [sc for _ in cfg.seeds]  # deterministic: same value for every seed
+        examples[m] = preds
+
+    models = {m: aggregate(v, hz) for m, v in per_seed.items()}
+    for m in models:
+        models[m]["deterministic"] = m in BASELINES
+        if m in baseline_info:
+            models[m]["info"] = baseline_info[m]
+    metrics = {
+        "schema": METRICS_SCHEMA,
+        "split": split.as_dict(),
+        "seeds": list(cfg.seeds),
+        "data_hash": ds.data_hash,
+        "data_dir": str(cfg.data_dir),
+        "features": ds.feature_names,
+        "horizon_s": hz,
+        "accuracy_definition": ACCURACY_DEFINITION,
+        "measured_range_mps2": range_mps2,
+        "n_test_events": len(test_seqs),
+        "models": models,
+        "skipped": skipped,
+        "acceptance": acceptance_checks(models),
+        "training": training,
+        "train_config": {k: v for k, v in cfg.train.__dict__.items() if k not in ("model", "seed")},
+        "seconds": time.perf_counter() - t_start,
+    }
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, allow_nan=False) + "\n")
+    from training.report import write_report
+
+    write_report(out / "index.html", metrics, curves, test_seqs, examples,
+                 n_events=cfg.n_example_events)
+    return metrics
+
+
+def _baseline_predictions(name, train_seqs, test_seqs, hz, cfg, info, skipped):
+    from training import baselines as b
+
+    if name == "zero":
+        return b.zero_predict(test_seqs, hz)
+    if name == "constant_accel":
+        return b.constant_accel_predict(test_seqs, hz)
+    if name == "idm":
+        params = b.fit_idm(train_seqs, hz)
+        info["idm"] = {"params": params, "fitted_on": "training events (least squares over "
+                       "frames x horizons)"}
+        return b.idm_predict(test_seqs, hz, params)
+    if name == "mpc":
+        reason = b.mpc_available()
+        if reason:
+            skipped["mpc"] = f"controller core not importable ({reason})"
+            return None
+        return b.mpc_predict(test_seqs, hz, progress=cfg.progress)
+    raise AssertionError(name)  # unreachable: names are checked in run_evaluation
+
+
+def format_table(metrics: dict) -> str:
+    """Plain-text comparison table (the study's Table style) for the terminal."""
+    keys = [k for k in ("0.04", "0.2", "1.0", "2.0", "3.0")
+            if k in next(iter(metrics["models"].values()))["rmse_by_horizon_s"]]
+    head = f"{'model':<16}{'RMSE m/s²':>18}{'MAE m/s²':>16}{'accuracy %':>18}" + \
+        "".join(f"{'@' + k + 's':>9}" for k in keys)
+    lines = [head, "-" * len(head)]
+    for name, m in sorted(metrics["models"].items(), key=lambda kv: kv[1]["rmse"]["mean"]):
+        def ms(d, f=".3f"):
+            return f"{d['mean']:{f}} ± {d['std']:{f}}"
+        lines.append(f"{name:<16}{ms(m['rmse']):>18}{ms(m['mae']):>16}"
+                     f"{ms(m['accuracy_pct'], '.2f'):>18}" +
+                     "".join(f"{m['rmse_by_horizon_s'][k]['mean']:>9.3f}" for k in keys))
+    for c in metrics["acceptance"]:
+        lines.append(f"[{'PASS' if c['pass'] else 'FAIL'}] {c['check']}")
+    for name, why in metrics["skipped"].items():
+        lines.append(f"skipped {name}: {why}")
+    if not math.isfinite(metrics["measured_range_mps2"]):
+        lines.append("warning: non-finite acceleration range")
+    return "\n".join(lines)

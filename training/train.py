@@ -1,0 +1,262 @@
+"""Training loop: Adam, half-MSE, early stopping on validation loss, best-checkpoint restore.
+
+Both networks are trained sequence-to-sequence on whole event sequences: the LSTM starts
+each sequence from a zero state and sees it frame by frame, exactly as the streaming core
+in the FMU does from the scenario start (so there is no window/stream mismatch). To keep
+it from learning a clock (every event window starts 40 frames before the lane change),
+each training sequence starts at a random offset every epoch (``crop_frames``).
+"""
+from __future__ import annotations
+
+import copy
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from mil.errors import InputError
+from training.dataset import Dataset, EventSequence, Split, fit_norm, to_arrays
+from training.models import build_model
+
+CHECKPOINT_FORMAT = "mil.checkpoint/1"
+
+
+@dataclass
+class TrainConfig:
+    """Hyper-parameters; the study's: Adam, lr 1e-4, half-MSE, patience 5."""
+
+    model: str = "lstm"  # lstm | ann
+    lr: float = 1e-4
+    batch_size: int = 8
+    max_epochs: int = 300
+    patience: int = 5  # epochs without validation improvement before stopping
+    min_delta: float = 0.0  # an improvement must beat the best by more than this
+    seed: int = 0
+    device: str = "auto"  # auto | cpu | cuda
+    threads: int = 2
+    crop_frames: int | None = None  # max random start offset; None: a third of the sequence
+    weight_decay: float = 0.0
+    max_minutes: float | None = None  # wall-clock cap (recorded as stop reason)
+    model_args: dict = field(default_factory=dict)
+
+
+@dataclass
+class TrainResult:
+    model: torch.nn.Module
+    checkpoint: dict
+    history: list[dict]
+    best_epoch: int
+    stop_reason: str
+    seconds: float
+
+
+def pick_device(name: str) -> torch.device:
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name == "cuda" and not torch.cuda.is_available():
+        raise InputError("CUDA is not available on this machine", field="--device")
+    if name not in ("cpu", "cuda"):
+        raise InputError(f"unknown device {name!r} (expected auto, cpu or cuda)",
+                         field="--device")
+    return torch.device(name)
+
+
+def half_mse(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """Matlab's regressionLayer loss: ½ · mean squared error over the valid entries."""
+    diff = (pred - target)[mask]
+    return 0.5 * (diff * diff).mean()
+
+
+def _cropped_batch(x, y, m, lengths, idx, crop_max, rng):
+    """Batch of sequences each started at a random offset (shifted to the front)."""
+    xs, ys, ms = np.zeros_like(x[idx]), np.zeros_like(y[idx]), np.zeros_like(m[idx])
+    for j, i in enumerate(idx):
+        off = int(rng.integers(0, crop_max + 1)) if crop_max > 0 else 0
+        n = lengths[i] - off
+        xs[j, :n], ys[j, :n], ms[j, :n] = x[i, off:lengths[i]], y[i, off:lengths[i]], \
+            m[i, off:lengths[i]]
+        xs[j, n:] = xs[j, n - 1]
+    t_used = int(max(lengths[i] for i in idx))
+    return xs[:, :t_used], ys[:, :t_used], ms[:, :t_used]
+
+
+def _evaluate_loss(model, x, y, m, device) -> float:
+    model.eval()
+    with torch.no_grad():
+        pred = model(torch.from_numpy(x).to(device))
+        return float(half_mse(pred, torch.from_numpy(y).to(device),
+                              torch.from_numpy(m).to(device)))
+
+
+def train_model(dataset: Dataset, split: Split, config: TrainConfig,
+                progress: bool = True) -> TrainResult:
+    """Train one model with one seed; returns the best-validation model and checkpoint."""
+    if config.model not in ("lstm", "ann"):
+        raise InputError(f"unknown model {config.model!r} (expected lstm or ann)",
+                         field="--model")
+    if not config.lr > 0:
+        raise InputError(f"learning rate must be > 0, got {config.lr}", field="--lr")
+    torch.set_num_threads(max(1, config.threads))
+    torch.manual_seed(config.seed)
+    rng = np.random.default_rng(config.seed)
+    device = pick_device(config.device)
+
+    train_seqs: list[EventSequence] = dataset.subset(split.train)
+    val_seqs = dataset.subset(split.val)
+    norm = fit_norm(train_seqs)
+    x_tr, y_tr, m_tr = to_arrays(train_seqs, norm)
+    x_va, y_va, m_va = to_arrays(val_seqs, norm)
+    lengths = np.array([s.length for s in train_seqs])
+    crop_max = int(min(lengths) // 3) if config.crop_frames is None else int(config.crop_frames)
+    crop_max = max(0, min(crop_max, int(min(lengths)) - 1))
+
+    n_f, n_h = x_tr.shape[2], y_tr.shape[2]
+    model = build_model(config.model, {"n_features": n_f, "n_outputs": n_h,
+                                       **config.model_args}).to(device)
+    opt = torch.optim.Adam(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
+    t_std = norm["target_std"]
+
+    history: list[dict] = []
+    best_val, best_epoch, best_state, bad_epochs = math.inf, 0, None, 0
+    stop_reason = "max_epochs"
+    t0 = time.perf_counter()
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=config.max_epochs, desc=f"train {config.model} seed {config.seed}",
+                   unit="epoch", leave=False)
+    try:
+        for epoch in range(1, config.max_epochs + 1):
+            model.train()
+            order = rng.permutation(len(train_seqs))
+            for start in range(0, len(order), config.batch_size):
+                idx = order[start:start + config.batch_size]
+                xb, yb, mb = _cropped_batch(x_tr, y_tr, m_tr, lengths, idx, crop_max, rng)
+                if not mb.any():
+                    continue
+                loss = half_mse(model(torch.from_numpy(xb).to(device)),
+                                torch.from_numpy(yb).to(device), torch.from_numpy(mb).to(device))
+                opt.zero_grad()
+                loss.backward()
+                opt.step()
+            train_loss = _evaluate_loss(model, x_tr, y_tr, m_tr, device)
+            val_loss = _evaluate_loss(model, x_va, y_va, m_va, device)
+            if not (math.isfinite(train_loss) and math.isfinite(val_loss)):
+                stop_reason = "diverged (non-finite loss)"
+                break
+            # RMSE in m/s² (the study's Fig. 3 curves): sqrt(2 · half-MSE) · target std.
+            history.append({"epoch": epoch, "train_loss": train_loss, "val_loss": val_loss,
+                            "train_rmse_mps2": math.sqrt(2 * train_loss) * t_std,
+                            "val_rmse_mps2": math.sqrt(2 * val_loss) * t_std,
+                            "seconds": time.perf_counter() - t0})
+            if val_loss < best_val - config.min_delta:
+                best_val, best_epoch, bad_epochs = val_loss, epoch, 0
+                best_state = copy.deepcopy(model.state_dict())
+            else:
+                bad_epochs += 1
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(train=f"{history[-1]['train_rmse_mps2']:.3f}",
+                                val=f"{history[-1]['val_rmse_mps2']:.3f}", best=best_epoch)
+            if bad_epochs >= config.patience:
+                stop_reason = f"early stopping (no validation improvement in {config.patience} epochs)"
+                break
+            if config.max_minutes and time.perf_counter() - t0 > 60 * config.max_minutes:
+                stop_reason = f"time limit ({config.max_minutes} min)"
+                break
+    finally:
+        if bar is not None:
+            bar.close()
+    if best_state is not None:
+        model.load_state_dict(best_state)  # best-checkpoint restore
+    model.eval()
+    seconds = time.perf_counter() - t0
+    ckpt = {
+        "format": CHECKPOINT_FORMAT,
+        "architecture": config.model,
+        "args": dict(model.args),
+        "state_dict": {k: v.detach().cpu() for k, v in model.state_dict().items()},
+        "features": list(dataset.feature_names),
+        "norm": norm,
+        "horizon_s": list(dataset.horizon_s),
+        "sample_time_s": dataset.sample_time_s,
+        "history": int(max(lengths)),
+        "data_hash": dataset.data_hash,
+        "seed": config.seed,
+        "split": {k: v for k, v in split.as_dict().items() if k != "test_events"},
+        "config": {k: v for k, v in asdict(config).items()},
+        "train_history": history,
+        "metrics": {"best_epoch": best_epoch,
+                    "best_val_rmse_mps2": (math.sqrt(2 * best_val) * t_std
+                                           if math.isfinite(best_val) else None),
+                    "epochs": len(history), "stop_reason": stop_reason,
+                    "train_seconds": seconds, "device": str(device)},
+    }
+    return TrainResult(model=model, checkpoint=ckpt, history=history, best_epoch=best_epoch,
+                       stop_reason=stop_reason, seconds=seconds)
+
+
+def save_checkpoint(ckpt: dict, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    torch.save(ckpt, tmp)
+    tmp.replace(path)  # never leave a half-written checkpoint
+    return path
+
+
+REQUIRED_CKPT_KEYS = ("format", "architecture", "args", "state_dict", "features", "norm",
+                      "horizon_s", "sample_time_s", "history", "data_hash", "seed")
+
+
+def load_checkpoint(path: str | Path) -> tuple[torch.nn.Module, dict]:
+    """Rebuild the model of a checkpoint; InputError for missing/corrupt/incomplete files."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("checkpoint not found (train one with `mil train`)", file=str(path))
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises several types for a corrupt file
+        raise InputError(f"not a readable checkpoint ({type(exc).__name__}: {exc})",
+                         file=str(path)) from None
+    if not isinstance(ckpt, dict) or ckpt.get("format") != CHECKPOINT_FORMAT:
+        raise InputError(f"not a mil checkpoint (expected format {CHECKPOINT_FORMAT!r})",
+                         file=str(path))
+    missing = [k for k in REQUIRED_CKPT_KEYS if k not in ckpt]
+    if missing:
+        raise InputError(f"checkpoint lacks {missing}", file=str(path))
+    try:
+        model = build_model(ckpt["architecture"], ckpt["args"])
+        model.load_state_dict(ckpt["state_dict"])
+    except (KeyError, TypeError, RuntimeError) as exc:
+        raise InputError(f"checkpoint does not match its architecture ({exc})",
+                         file=str(path)) from None
+    model.eval()
+    return model, ckpt
+
+
+def check_compatible(ckpt: dict, dataset: Dataset, where: str) -> None:
+    """The checkpoint's features and horizon must match the data it is applied to."""
+    if list(ckpt["features"]) != list(dataset.feature_names):
+        raise InputError(f"feature set mismatch: checkpoint has {ckpt['features']}, data is "
+                         f"prepared with {dataset.feature_names} (use --features "
+                         f"{','.join(ckpt['features'])})", file=where, field="features")
+    if [round(h, 6) for h in ckpt["horizon_s"]] != [round(h, 6) for h in dataset.horizon_s]:
+        raise InputError("horizon mismatch between checkpoint and data", file=where,
+                         field="horizon_s")
+
+
+def predict(model: torch.nn.Module, ckpt: dict, seqs: list[EventSequence],
+            device: str | torch.device = "cpu") -> list[np.ndarray]:
+    """Predictions [m/s²] (T, H) for whole sequences from a zero state (streaming order)."""
+    norm = ckpt["norm"]
+    x, _, _ = to_arrays(seqs, norm)
+    model = model.to(device).eval()
+    with torch.no_grad():
+        out = model(torch.from_numpy(x).to(device)).cpu().numpy().astype(np.float64)
+    out = out * norm["target_std"] + norm["target_mean"]
+    return [out[i, :s.length] for i, s in enumerate(seqs)]
