@@ -217,3 +217,18 @@ def test_scenario_without_leader():
     sc = cutin_scenario(rec, ev)
     assert sc.leader is None and (sc.trajectory["leader_in_lane"] == 0).all()
     assert validate_scenario(sc) == []
+
+
+def test_match_cutins_one_to_one_with_tolerance():
+    from mil.cutin_match import match_cutins
+
+    truth = pd.DataFrame({"recording_id": [1, 1, 1, 2], "sv_id": [5, 5, 7, 5],
+                          "pv_id": [6, 6, 8, 6], "lane_change_frame": [100, 400, 300, 100]})
+    det = pd.DataFrame({"recording_id": [1, 1, 1, 1, 2], "sv_id": [5, 5, 7, 9, 5],
+                        "pv_id": [6, 6, 8, 8, 6], "lane_change_frame": [110, 112, 326, 300, 75]})
+    m = match_cutins(det, truth, tolerance_frames=25)
+    # (1,5,6,100) matches 110 (nearest), 112 is a duplicate; 326 is 26 frames off;
+    # sv 9 is another vehicle; recording 2 at 75 is exactly 25 frames off -> match
+    assert (m.true_positives, m.false_positives, m.false_negatives) == (2, 3, 2)
+    assert m.recall == pytest.approx(0.5) and m.precision == pytest.approx(0.4)
+    assert sorted(m.matches["lane_change_frame_detected"]) == [75, 110]

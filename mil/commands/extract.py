@@ -107,4 +107,16 @@ def run(args) -> int:
           f"({result.n_track_rows} track rows): {Path(args.out) / 'events.csv'}, "
           f"{Path(args.out) / 'features.csv'} ({len(result.features)} rows)"
           + ("" if args.no_scenarios else f", {len(result.scenarios)} scenarios in {scen}"))
+    truth_path = folder / INJECTED_FILE
+    if truth_path.is_file():  # synthetic data: say how the detection compares to the truth
+        import pandas as pd
+
+        from mil.cutin_match import KEYS, match_cutins
+
+        truth = pd.read_csv(truth_path)
+        if set(KEYS + ["lane_change_frame"]) <= set(truth.columns):
+            m = match_cutins(result.events, truth[truth["recording_id"].isin(result.recordings)])
+            print(f"vs {truth_path}: recall {m.recall:.3f}, precision {m.precision:.3f} "
+                  f"({m.true_positives} found, {m.false_negatives} missed, "
+                  f"{m.false_positives} not injected; match: same SV/PV, +-25 frames)")
     return 0
