@@ -184,8 +184,9 @@ def load_dataset(
                                        "contiguous", "consecutive frames (25 Hz)",
                                        _rows(np.sort(table.index.to_numpy()[gaps])))])
     meta = events.assign(event_id=events["event_id"].astype(str)).set_index("event_id")
+    # Without a split_key every event is its own group.
     split_keys = meta["split_key"].astype(str) if "split_key" in meta else \
-        meta["recording_id"].astype(str)
+        pd.Series(meta.index, index=meta.index)
 
     steps = np.array([round(h / sample_time_s, 9) for h in horizon_s])
     sequences = []
@@ -218,13 +219,17 @@ def future_values(a: np.ndarray, steps: np.ndarray) -> tuple[np.ndarray, np.ndar
 def split_events(dataset: Dataset, by: str = "event", seed: int = SPLIT_SEED,
                  fractions: tuple[float, float, float] = SPLIT_FRACTIONS) -> Split:
     """Random split of the events (``by="event"``) or of whole recordings
-    (``by="recording"``, using events.csv's ``split_key`` if present, else recording_id)
-    into train / validation / test; no event is ever in two parts."""
+    (``by="recording"``) into train / validation / test; no event is ever in two parts.
+
+    By event, events that share events.csv's ``split_key`` (the extractor gives all events
+    of one SV one key, since their windows may overlap) stay on the same side, so no
+    frame of a test event is seen in training; fractions count such groups.
+    """
     if by not in ("event", "recording"):
         raise InputError(f"unknown split {by!r} (expected 'event' or 'recording')",
                          field="--split")
-    ids = [s.event_id for s in dataset.sequences]
-    groups = ids if by == "event" else sorted({s.split_key for s in dataset.sequences})
+    key = (lambda s: s.split_key) if by == "event" else (lambda s: str(s.recording_id))
+    groups = sorted({key(s) for s in dataset.sequences})
     if len(groups) < 3:
         raise InputError(f"need at least 3 {by}s to split into train/validation/test, "
                          f"found {len(groups)}", file=dataset.source)
@@ -234,11 +239,8 @@ def split_events(dataset: Dataset, by: str = "event", seed: int = SPLIT_SEED,
     parts = {"test": order[:n_test], "val": order[n_test:n_test + n_val],
              "train": order[n_test + n_val:]}
     chosen = {name: {groups[i] for i in idx} for name, idx in parts.items()}
-    if by == "event":
-        out = {name: sorted(g) for name, g in chosen.items()}
-    else:
-        out = {name: sorted(s.event_id for s in dataset.sequences if s.split_key in g)
-               for name, g in chosen.items()}
+    out = {name: sorted(s.event_id for s in dataset.sequences if key(s) in g)
+           for name, g in chosen.items()}
     if not out["train"]:
         raise InputError(f"too few {by}s ({len(groups)}) to leave any for training",
                          file=dataset.source)

@@ -120,6 +120,9 @@ def train_model(dataset: Dataset, split: Split, config: TrainConfig,
     t_std = norm["target_std"]
 
     history: list[dict] = []
+    # Losses of the untrained model: the reference "the loss falls" is judged against.
+    initial = {"train_loss": _evaluate_loss(model, x_tr, y_tr, m_tr, device),
+               "val_loss": _evaluate_loss(model, x_va, y_va, m_va, device)}
     best_val, best_epoch, best_state, bad_epochs = math.inf, 0, None, 0
     stop_reason = "max_epochs"
     t0 = time.perf_counter()
@@ -194,6 +197,8 @@ def train_model(dataset: Dataset, split: Split, config: TrainConfig,
                     "best_val_rmse_mps2": (math.sqrt(2 * best_val) * t_std
                                            if math.isfinite(best_val) else None),
                     "epochs": len(history), "stop_reason": stop_reason,
+                    "initial_train_loss": initial["train_loss"],
+                    "initial_val_loss": initial["val_loss"],
                     "train_seconds": seconds, "device": str(device)},
     }
     return TrainResult(model=model, checkpoint=ckpt, history=history, best_epoch=best_epoch,

@@ -60,7 +60,7 @@ def make_toy_data(out_dir: Path, n_events: int = 24, seed: int = 0, before: int 
                        "ttc_at_cutin_s": np.inf, "v_sv_mps": hist[before][3],
                        "v_rel_mps": hist[before][4] - hist[before][3],
                        "min_ax_sv_mps2": min(h[6] for h in hist),
-                       "lateral_speed_mps": 1.0, "split_key": f"r{rec:02d}"})
+                       "lateral_speed_mps": 1.0, "split_key": f"r{rec:02d}_sv{e + 1:04d}"})
     pd.DataFrame(events).to_csv(out_dir / "events.csv", index=False)
     pd.DataFrame(rows).to_csv(out_dir / "features.csv", index=False)
     return out_dir

@@ -1,0 +1,110 @@
+"""The numpy inference core: features, streaming = batch, state, resources, bad input."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from fmus.predictor import predictor_core as pc
+
+
+def _raw(n: int, seed: int = 0) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    v_sv = rng.uniform(15, 35, n)
+    return {"x_sv_m": np.cumsum(v_sv * 0.04), "v_sv_mps": v_sv,
+            "a_sv_mps2": rng.normal(0, 1, n), "x_pv_m": np.cumsum(v_sv * 0.04) + 20,
+            "v_pv_mps": v_sv + rng.normal(0, 2, n), "d_m": rng.uniform(-2, 40, n)}
+
+
+def test_compute_features_formulas():
+    raw = {"x_sv_m": 10.0, "v_sv_mps": 0.05, "a_sv_mps2": -1.0, "x_pv_m": 30.0,
+           "v_pv_mps": 2.0, "d_m": 0.02}
+    f = dict(zip(pc.FEATURE_VOCABULARY, pc.compute_features(raw), strict=True))
+    assert f["v_rel_mps"] == pytest.approx(1.95)
+    assert f["thw_s"] == pytest.approx(0.02 / 0.1)  # v floored at 0.1 m/s
+    assert f["ttc_inv_1ps"] == 0.0  # opening: no collision course
+    raw.update(v_sv_mps=20.0, v_pv_mps=15.0, d_m=10.0)
+    f = dict(zip(pc.FEATURE_VOCABULARY, pc.compute_features(raw), strict=True))
+    assert f["thw_s"] == pytest.approx(0.5)
+    assert f["ttc_inv_1ps"] == pytest.approx(0.5)
+    cols = pc.compute_features(_raw(7), ["d_m", "x_sv_m"])
+    assert cols.shape == (7, 2)
+    np.testing.assert_array_equal(cols[:, 0], _raw(7)["d_m"])
+    with pytest.raises(ValueError, match="unknown feature"):
+        pc.compute_features(raw, ["gap"])
+
+
+def test_contract_meta_and_size(tmp_path):
+    pc.write_random_resources(tmp_path, features=pc.STUDY_FEATURES, hidden=200, seed=3)
+    meta = json.loads((tmp_path / "meta.json").read_text())
+    for key in ("architecture", "args", "features", "norm", "sample_time_s", "horizon_s",
+                "history", "data_hash", "seed", "metrics"):
+        assert key in meta
+    assert meta["sample_time_s"] == 0.04
+    assert meta["horizon_s"][:3] == [0.04, 0.1, 0.2] and meta["horizon_s"][-1] == 3.0
+    assert len(meta["horizon_s"]) == 31
+    assert (tmp_path / "weights.npz").stat().st_size < 2_000_000
+
+
+def test_step_equals_predict_sequence_and_state_roundtrip(tmp_path):
+    pc.write_random_resources(tmp_path, seed=1)
+    p = pc.LstmPredictor.load(tmp_path)
+    raw = _raw(60)
+    batch = p.predict_sequence(raw)
+    frames = [{k: float(v[t]) for k, v in raw.items()} for t in range(60)]
+    stream = np.array([p.step(fr) for fr in frames])
+    assert batch.shape == (60, 31)
+    np.testing.assert_allclose(stream, batch, atol=1e-6)
+    # Save after 30 steps, go on, restore, the same outputs again.
+    p.reset()
+    for fr in frames[:30]:
+        p.step(fr)
+    saved = p.get_state()
+    first = np.array([p.step(fr) for fr in frames[30:]])
+    p.set_state(saved)
+    again = np.array([p.step(fr) for fr in frames[30:]])
+    np.testing.assert_array_equal(first, again)
+    p.reset()
+    np.testing.assert_array_equal(p.step(frames[0]), stream[0])
+
+
+def test_bad_inputs(tmp_path):
+    with pytest.raises(FileNotFoundError, match="weights.npz"):
+        pc.LstmPredictor.load(tmp_path)
+    pc.write_random_resources(tmp_path, seed=1)
+    p = pc.LstmPredictor.load(tmp_path)
+    frame = {k: float(v[0]) for k, v in _raw(1).items()}
+    with pytest.raises(ValueError, match="d_m"):
+        p.step({**frame, "d_m": float("nan")})
+    with pytest.raises(ValueError, match="missing"):
+        p.step({k: v for k, v in frame.items() if k != "v_pv_mps"})
+    with pytest.raises(ValueError, match="columns"):
+        p.predict_sequence(np.zeros((5, 3)))
+    (tmp_path / "weights.npz").write_bytes(b"not a zip file")
+    with pytest.raises(ValueError, match="readable"):
+        pc.LstmPredictor.load(tmp_path)
+    pc.write_random_resources(tmp_path, seed=1)
+    meta = json.loads((tmp_path / "meta.json").read_text())
+    meta["features"] = ["d_m", "gap_m"]
+    (tmp_path / "meta.json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match="features"):
+        pc.LstmPredictor.load(tmp_path)
+    meta["features"] = ["d_m"]  # valid names, but the weights were made for six
+    meta["norm"]["mean"], meta["norm"]["std"] = [0.0], [1.0]
+    (tmp_path / "meta.json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match="shape"):
+        pc.LstmPredictor.load(tmp_path)
+    (tmp_path / "meta.json").write_text("{not json")
+    with pytest.raises(ValueError, match="JSON"):
+        pc.LstmPredictor.load(tmp_path)
+
+
+def test_core_does_not_import_torch_or_mil():
+    import subprocess
+    import sys
+
+    code = ("import sys; import fmus.predictor.predictor_core; "
+            "bad = [m for m in ('torch', 'mil') if m in sys.modules]; print(bad); "
+            "sys.exit(1 if bad else 0)")
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0

@@ -1,0 +1,122 @@
+"""Training: loss falls, early stopping fires, best restore, checkpoints, parity, CLI."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from fmus.predictor.predictor_core import LstmPredictor
+from mil.cli import main
+from mil.errors import InputError
+from training.dataset import load_dataset, split_events
+from training.export import export_lstm
+from training.train import (
+    TrainConfig,
+    _evaluate_loss,
+    check_compatible,
+    load_checkpoint,
+    predict,
+    save_checkpoint,
+    train_model,
+)
+
+
+@pytest.fixture(scope="module")
+def trained(toy_dataset):
+    split = split_events(toy_dataset)
+    # High lr and a tiny set: it overfits within a few dozen epochs, so patience fires.
+    cfg = TrainConfig(lr=3e-3, max_epochs=150, patience=3, batch_size=4, seed=1,
+                      model_args={"fc_units": 32, "hidden": 32, "head_units": 16})
+    return split, train_model(toy_dataset, split, cfg, progress=False)
+
+
+def test_loss_falls_and_early_stopping_fires(trained, toy_dataset):
+    split, res = trained
+    hist = res.history
+    assert res.stop_reason.startswith("early stopping")
+    assert len(hist) < 150
+    assert res.best_epoch == len(hist) - 3  # patience 3 after the best epoch
+    best = hist[res.best_epoch - 1]
+    m = res.checkpoint["metrics"]
+    assert best["train_loss"] < 0.7 * m["initial_train_loss"]
+    assert best["val_loss"] < 0.8 * m["initial_val_loss"]
+    assert best["val_loss"] == min(h["val_loss"] for h in hist)
+    # The model returned is the best epoch's, not the last one's.
+    from training.dataset import fit_norm, to_arrays
+
+    norm = fit_norm(toy_dataset.subset(split.train))
+    x, y, m = to_arrays(toy_dataset.subset(split.val), norm)
+    assert _evaluate_loss(res.model, x, y, m, "cpu") == pytest.approx(best["val_loss"], rel=1e-5)
+
+
+def test_ann_trains(toy_dataset):
+    split = split_events(toy_dataset)
+    res = train_model(toy_dataset, split, TrainConfig(model="ann", lr=1e-3, max_epochs=4,
+                                                      model_args={"units": 32}), progress=False)
+    assert res.history[-1]["train_loss"] < res.history[0]["train_loss"] * 1.5
+    preds = predict(res.model, res.checkpoint, toy_dataset.subset(split.test))
+    assert preds[0].shape == (81, 31) and np.all(np.isfinite(preds[0]))
+
+
+def test_torch_numpy_parity(trained, toy_dataset, tmp_path):
+    split, res = trained
+    core = export_lstm(res.model, res.checkpoint, tmp_path)
+    seqs = toy_dataset.subset(split.test)
+    torch_pred = predict(res.model, res.checkpoint, seqs)
+    for s, tp in zip(seqs, torch_pred, strict=True):
+        core.reset()
+        stream = np.array([core.step({k: float(v[t]) for k, v in s.raw.items()})
+                           for t in range(s.length)])
+        assert np.max(np.abs(stream - tp)) < 1e-5
+    again = LstmPredictor.load(tmp_path)
+    assert again.meta["data_hash"] == toy_dataset.data_hash and again.meta["trained"]
+
+
+def test_checkpoint_roundtrip_and_bad_checkpoints(trained, toy_dir, tmp_path):
+    _, res = trained
+    path = save_checkpoint(res.checkpoint, tmp_path / "lstm.pt")
+    model, ckpt = load_checkpoint(path)
+    for key in ("architecture", "args", "features", "norm", "horizon_s", "sample_time_s",
+                "data_hash", "seed", "metrics"):
+        assert key in ckpt
+    x = torch.randn(2, 10, 6)
+    torch.testing.assert_close(model(x), res.model(x))
+    with pytest.raises(InputError, match="not found"):
+        load_checkpoint(tmp_path / "missing.pt")
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(path.read_bytes()[:500])
+    with pytest.raises(InputError, match="bad.pt: not a readable checkpoint"):
+        load_checkpoint(bad)
+    study = load_dataset(toy_dir, features="study")
+    with pytest.raises(InputError, match="feature set mismatch"):
+        check_compatible(ckpt, study, str(path))
+
+
+def test_cli_train_and_evaluate(toy_dir, tmp_path, capsys):
+    out = tmp_path / "train"
+    rc = main(["train", "--data", str(toy_dir), "--out", str(out), "--lr", "1e-3",
+               "--max-epochs", "2", "--no-progress"])
+    assert rc == 0
+    assert (out / "lstm_seed0.pt").is_file() and (out / "predictor" / "weights.npz").is_file()
+    ev = tmp_path / "eval"
+    rc = main(["evaluate", "--data", str(toy_dir), "--out", str(ev), "--seeds", "0,1",
+               "--model", "lstm,zero,constant_accel", "--lr", "1e-3", "--max-epochs", "2",
+               "--no-progress"])
+    assert rc == 0
+    metrics = json.loads((ev / "metrics.json").read_text())
+    assert {"split", "seeds", "data_hash", "models"} <= set(metrics)
+    assert metrics["seeds"] == [0, 1]
+    lstm = metrics["models"]["lstm"]
+    assert len(lstm["rmse"]["per_seed"]) == 2 and {"mean", "std"} <= set(lstm["mae"])
+    assert set(lstm["rmse_by_horizon_s"]["1.0"]) == {"mean", "std"}
+    assert metrics["models"]["zero"]["rmse"]["std"] == 0.0
+    page = (ev / "index.html").read_text()
+    assert "<svg" in page and "http" not in page.replace("http://www.w3.org/2000/svg", "")
+    # Reusing the checkpoints with another feature set is refused clearly.
+    rc = main(["evaluate", "--data", str(toy_dir), "--out", str(tmp_path / "e2"), "--seeds", "0",
+               "--model", "lstm", "--features", "study", "--checkpoints", str(ev / "checkpoints")])
+    assert rc == 2
+    assert "feature set mismatch" in capsys.readouterr().err
+    assert main(["evaluate", "--data", str(toy_dir), "--model", "gpt"]) == 2
