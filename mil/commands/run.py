@@ -1,14 +1,49 @@
-"""`mil run` (placeholder until implemented)."""
+"""`mil run`: closed-loop verification of cut-in scenarios through the FMUs, with reports."""
 from __future__ import annotations
 
-HELP = "run (not implemented yet)"
+HELP = "run scenarios through the FMU closed loop and write HTML/JUnit/JSON reports"
 
 
-def add_arguments(parser):
-    pass
+def add_arguments(parser) -> None:
+    parser.add_argument("patterns", nargs="+", metavar="PATTERN",
+                        help="scenario files, folders or glob patterns (scenarios/cutin_*.yaml)")
+    parser.add_argument("--system", action="append", metavar="NAME", default=None,
+                        help="system to run (shipped: mpc, lstm, lstm_mpc, human; or a YAML "
+                             "file); repeat to compare systems (default: each scenario's "
+                             "`controller`)")
+    parser.add_argument("--out", metavar="DIR", default=None,
+                        help="report folder (default: reports/run-<UTC time>)")
+    parser.add_argument("-j", "--jobs", type=int, default=None, metavar="N",
+                        help="worker processes (default: all cores; 1: in this process)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786")
+    parser.add_argument("--fmu-dir", metavar="DIR", default="build/fmus",
+                        help="where the FMUs are built/cached (default: build/fmus)")
+    parser.add_argument("--keep-going", action="store_true",
+                        help="run the valid scenarios even if some files are malformed (they "
+                             "are reported as input errors, exit code 2)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def run(args) -> int:
-    from mil.errors import MilError
+    import sys
 
-    raise MilError("mil run is not implemented yet")
+    from mil.errors import InputError
+    from mil.runner import verify
+
+    if args.jobs is not None and args.jobs < 1:
+        raise InputError(f"must be ≥ 1, got {args.jobs}", field="-j")
+    summary = verify(
+        args.patterns,
+        systems=args.system,
+        out_dir=args.out,
+        workers=args.jobs,
+        scheduler=args.scheduler,
+        fmu_dir=args.fmu_dir,
+        keep_going=args.keep_going,
+        progress=not args.no_progress,
+        command=["mil", *sys.argv[1:]] if sys.argv and "mil" in sys.argv[0] else ["mil", "run"],
+    )
+    print(summary.text())
+    print(f"report: {summary.index_html}")
+    return summary.exit_code

@@ -1,0 +1,554 @@
+"""Co-simulation master: runs one scenario through the FMUs of a system with fmpy.
+
+Algorithm (fixed communication step h = the scenario's ``step_size_s``):
+
+1. Every FMU instance is instantiated, given its parameters (and constant inputs),
+   ``setupExperiment(0, duration)``, ``enterInitializationMode``; the scenario inputs at
+   t = 0 are set; ``exitInitializationMode``; all outputs are read and recorded as t = 0.
+2. For k = 0 … N−1, in the step order of :func:`mil.system.step_order`, each FMU gets its
+   inputs (scenario columns at t_k; connected outputs as the latest values: those of FMUs
+   already stepped in this communication step — Gauss–Seidel — else those at t_k), does
+   ``doStep(t_k, h)`` and its outputs are read. After all FMUs stepped, every output is
+   recorded as t_{k+1}.
+3. Every instance is terminated and freed, also after an error.
+
+An FMU call returning Error/Fatal, or a NaN output, ends the run with status ``error`` and
+the FMU's own log message (captured through the FMI logger callback). The same inputs give
+bit-identical outputs: no randomness, no wall-clock dependency, fixed order.
+
+FMUs are extracted once per process (content-hash keyed) and their shared libraries stay
+loaded; each run creates fresh instances.
+"""
+from __future__ import annotations
+
+import atexit
+import ctypes
+import hashlib
+import shutil
+import tempfile
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mil.errors import InputError, Problem, ValidationError
+from mil.system import FmuInterface, System, Value, step_order
+
+_FMI_STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
+
+
+@dataclass
+class RunResult:
+    """The outcome of one scenario run (picklable, numpy arrays)."""
+
+    scenario: str
+    system: str
+    status: str  # "ok" or "error"
+    message: str
+    t_s: np.ndarray
+    outputs: dict[str, np.ndarray]  # "instance.variable" -> values at t_s
+    signals: dict[str, np.ndarray]  # canonical criteria signal -> values at t_s
+    log: list[str] = field(default_factory=list)
+    wall_s: float = 0.0
+    steps: int = 0  # communication steps completed
+
+
+# --- per-process FMU cache ---------------------------------------------------------------
+
+_EXTRACT_ROOT: Path | None = None
+_LOADED: dict[str, _LoadedFmu] = {}
+
+
+def file_sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _cleanup_extracted() -> None:
+    if _EXTRACT_ROOT is not None:
+        shutil.rmtree(_EXTRACT_ROOT, ignore_errors=True)
+
+
+class _LoadedFmu:
+    """One FMU extracted in this process: model description, interface, reusable slaves."""
+
+    def __init__(self, name: str, path: Path, sha: str):
+        global _EXTRACT_ROOT
+        from fmpy import extract, read_model_description
+
+        if _EXTRACT_ROOT is None:
+            _EXTRACT_ROOT = Path(tempfile.mkdtemp(prefix="mil-fmus-"))
+            atexit.register(_cleanup_extracted)
+        self.name, self.path, self.sha256 = name, path, sha
+        self.unzip_dir = Path(extract(str(path), str(_EXTRACT_ROOT / f"{name}-{sha[:16]}")))
+        self.md = read_model_description(str(self.unzip_dir))
+        if self.md.coSimulation is None:
+            raise InputError("FMU has no co-simulation interface", file=str(path))
+        self.interface = FmuInterface.read(name, self.unzip_dir / "modelDescription.xml")
+        self.slaves: dict[str, _Slave] = {}
+
+    def slave(self, instance: str) -> _Slave:
+        if instance not in self.slaves:
+            self.slaves[instance] = _Slave(self, instance)
+        return self.slaves[instance]
+
+
+def load_fmu(name: str, path: str | Path) -> _LoadedFmu:
+    """The extracted FMU at ``path`` (extracted on first use in this process)."""
+    path = Path(path)
+    sha = file_sha256(path)
+    key = f"{name}:{sha}"
+    if key not in _LOADED:
+        _LOADED[key] = _LoadedFmu(name, path, sha)
+    return _LOADED[key]
+
+
+class _Slave:
+    """An fmpy FMU2Slave whose library stays loaded; instantiated afresh for every run."""
+
+    def __init__(self, loaded: _LoadedFmu, instance: str):
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (
+            FMU2Slave,
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+        )
+
+        self.instance = instance
+        self.fmu = FMU2Slave(
+            guid=loaded.md.guid,
+            unzipDirectory=str(loaded.unzip_dir),
+            modelIdentifier=loaded.md.coSimulation.modelIdentifier,
+            instanceName=instance,
+        )
+        self.messages: list[tuple[int, str]] = []
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(self._on_log)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:  # fmpy's native proxy formats the variadic message before calling us
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(ctypes.byref(cb))
+        except Exception:  # noqa: BLE001 - without the proxy the raw format string arrives
+            pass
+        self.callbacks = cb
+        self.instantiated = False
+
+    def _on_log(self, _env, _name, status, _category, message) -> None:
+        text = message.decode("utf-8", "replace") if message else ""
+        self.messages.append((int(status), text))
+
+    def instantiate(self) -> None:
+        self.messages.clear()
+        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=False)
+        self.instantiated = True
+
+    def release(self) -> str | None:
+        """Terminate (when possible) and free the instance; returns a problem, if any."""
+        if not self.instantiated:
+            return None
+        problem = None
+        try:
+            self.fmu.terminate()
+        except Exception as exc:  # noqa: BLE001 - an FMU in error state may refuse
+            problem = f"{self.instance}: terminate failed: {exc}"
+        # fmi2FreeInstance only: fmpy's freeInstance() would also unload the library,
+        # which we keep loaded for the next run in this process.
+        self.fmu.fmi2FreeInstance(self.fmu.component)
+        self.fmu.component = None
+        self.instantiated = False
+        return problem
+
+    def last_error(self) -> str:
+        errs = [m for s, m in self.messages if s >= 3] or [m for _, m in self.messages]
+        return errs[-1].strip() if errs else ""
+
+
+# --- binding a system to a scenario -----------------------------------------------------
+
+
+def resolve_ref(scenario, ref: str):
+    """``scenario.<column>`` → numpy array; ``scenario.a.b`` → the scalar (None if absent)."""
+    parts = ref.split(".")[1:]
+    traj = scenario.trajectory
+    if len(parts) == 1 and parts[0] in traj.columns:
+        return traj[parts[0]].to_numpy(dtype=float)
+    if parts and parts[0] == "vehicles":  # the YAML spelling: vehicles.leader / vehicles.pv
+        parts = parts[1:]
+    obj = scenario
+    for p in parts:
+        if obj is None:
+            return None
+        if isinstance(obj, Mapping):
+            if p not in obj:
+                raise KeyError(ref)
+            obj = obj[p]
+        elif hasattr(obj, p):
+            obj = getattr(obj, p)
+        else:
+            raise KeyError(ref)
+    return obj
+
+
+def _resolve_value(value: Value, scenario, system: System, fld: str, n_rows: int,
+                   problems: list[Problem], *, series_ok: bool):
+    if not value.is_ref:
+        return value.literal
+    try:
+        v = resolve_ref(scenario, value.ref)
+    except KeyError:
+        problems.append(Problem(str(system.path), fld,
+                                f"{value.ref} does not exist in scenario {scenario.name!r}",
+                                "a trajectory column or a scenario key such as scenario.sv.x0_m"))
+        return None
+    if v is None:
+        if value.default is None:
+            problems.append(Problem(str(system.path), fld,
+                                    f"{value.ref} is null in scenario {scenario.name!r}",
+                                    "a default: value for scenarios without it"))
+        return value.default
+    if isinstance(v, np.ndarray):
+        if not series_ok:
+            problems.append(Problem(str(system.path), fld,
+                                    f"{value.ref} is a time series, a parameter needs a scalar"))
+            return None
+        if len(v) < n_rows:
+            problems.append(Problem(str(system.path), fld,
+                                    f"{value.ref} has {len(v)} rows, the run needs {n_rows}"))
+            return None
+        return v[:n_rows]
+    if isinstance(v, bool | int | float | str | np.floating | np.integer):
+        return v.item() if isinstance(v, np.generic) else v
+    problems.append(Problem(str(system.path), fld, f"{value.ref} is not a value ({type(v).__name__})"))
+    return None
+
+
+# --- the master ---------------------------------------------------------------------------
+
+
+class _Port:
+    """Value references of one FMU instance, grouped by type, with reusable buffers."""
+
+    def __init__(self, vrs: list[int], ctype):
+        self.n = len(vrs)
+        self.vr = (ctypes.c_uint * max(self.n, 1))(*vrs)
+        self.buf = (ctype * max(self.n, 1))()
+        self.np = np.ctypeslib.as_array(self.buf)[: self.n]
+
+
+class CoSimulation:
+    """A system bound to its built FMUs; :meth:`run` simulates one scenario.
+
+    ``fmu_paths``: FMU name (as in the system's ``fmus.<inst>.fmu``) → path of the built
+    ``.fmu`` (what :func:`fmus.build.build_all` returns).
+    """
+
+    def __init__(self, system: System, fmu_paths: Mapping[str, str | Path]):
+        from mil.system import check_wiring
+
+        self.system = system
+        missing = sorted({s.fmu for s in system.fmus.values()} - set(fmu_paths))
+        if missing:
+            raise InputError(f"no built FMU for {', '.join(missing)}", file=str(system.path))
+        self.fmu_paths = {spec.fmu: Path(fmu_paths[spec.fmu]) for spec in system.fmus.values()}
+        # The model descriptions are read from the archives; extracting and loading the
+        # shared libraries waits for the first run (worker processes, not the parent).
+        self.interfaces = {n: FmuInterface.read(n, p) for n, p in self.fmu_paths.items()}
+        problems = check_wiring(system, self.interfaces)
+        if problems:
+            raise ValidationError(problems)
+        self.order = step_order(system, self.interfaces)
+        self._loaded: dict[str, _LoadedFmu] | None = None
+
+    @property
+    def loaded(self) -> dict[str, _LoadedFmu]:
+        if self._loaded is None:
+            self._loaded = {n: load_fmu(n, p) for n, p in self.fmu_paths.items()}
+        return self._loaded
+
+    def fmu_hashes(self) -> dict[str, str]:
+        return {n: file_sha256(p) for n, p in self.fmu_paths.items()}
+
+    # Binding ------------------------------------------------------------------------------
+
+    def bind(self, scenario) -> _Binding:
+        """Resolve every scenario reference; raises ValidationError (system file, field)."""
+        return _Binding(self, scenario)
+
+    def run(self, scenario, binding: _Binding | None = None) -> RunResult:
+        binding = binding or self.bind(scenario)
+        return binding.simulate()
+
+
+class _Binding:
+    """A system + scenario with every value resolved, ready to simulate."""
+
+    def __init__(self, cosim: CoSimulation, scenario):
+        system = cosim.system
+        self.cosim, self.scenario = cosim, scenario
+        h = float(scenario.step_size_s)
+        self.h = h
+        self.n_steps = int(round(float(scenario.duration_s) / h))
+        n_rows = self.n_steps + 1
+        problems: list[Problem] = []
+        self.params: dict[str, list[tuple[object, object]]] = {i: [] for i in system.fmus}
+        for inst, spec in system.fmus.items():
+            variables = cosim.interfaces[spec.fmu].variables
+            for pname, value in spec.parameters.items():
+                v = _resolve_value(value, scenario, system, f"fmus.{inst}.parameters.{pname}",
+                                   n_rows, problems, series_ok=False)
+                if v is not None:
+                    self.params[inst].append((variables[pname], v))
+        # Inputs: constants go with the parameters, time series into the scenario matrix.
+        self.series_names: list[str] = []
+        series: list[np.ndarray] = []
+        self.series_inputs: dict[str, list[tuple[object, int]]] = {i: [] for i in system.fmus}
+        for b in system.inputs:
+            variable = cosim.interfaces[system.fmus[b.dst_fmu].fmu].variables[b.dst_var]
+            v = _resolve_value(b.value, scenario, system, f"{b.field}.from", n_rows, problems,
+                               series_ok=True)
+            if v is None:
+                continue
+            if isinstance(v, np.ndarray):
+                if not np.all(np.isfinite(v)):
+                    problems.append(Problem(str(scenario.path), b.value.ref,
+                                            "contains NaN or inf"))
+                    continue
+                self.series_inputs[b.dst_fmu].append((variable, len(series)))
+                self.series_names.append(b.value.ref)
+                series.append(v.astype(float))
+            else:
+                self.params[b.dst_fmu].append((variable, v))
+        if problems:
+            raise ValidationError(problems)
+        self.series = np.stack(series, axis=1) if series else np.zeros((n_rows, 0))
+
+    def simulate(self) -> RunResult:
+        cosim, system, sc = self.cosim, self.cosim.system, self.scenario
+        t0 = time.perf_counter()
+        order = cosim.order
+        slaves = {i: cosim.loaded[system.fmus[i].fmu].slave(i) for i in order}
+        ifaces = {i: cosim.interfaces[system.fmus[i].fmu] for i in order}
+
+        # Global value vector: every output of every instance, by "inst.var".
+        out_names: list[str] = []
+        out_ports: dict[str, dict[str, tuple[_Port, np.ndarray]]] = {}
+        for inst in order:
+            by_type: dict[str, list] = {"Real": [], "Integer": [], "Boolean": []}
+            for v in ifaces[inst].variables.values():
+                if v.causality == "output" and v.type in by_type:
+                    by_type[v.type].append(v)
+            out_ports[inst] = {}
+            for typ, vs in by_type.items():
+                if not vs:
+                    continue
+                slots = np.arange(len(out_names), len(out_names) + len(vs))
+                out_names += [f"{inst}.{v.name}" for v in vs]
+                port = _Port([v.value_reference for v in vs],
+                             ctypes.c_double if typ == "Real" else ctypes.c_int)
+                out_ports[inst][typ] = (port, slots)
+        slot_of = {name: i for i, name in enumerate(out_names)}
+        n_out = len(out_names)
+        n_series = self.series.shape[1]
+        vec = np.zeros(n_out + n_series)  # outputs, then the scenario inputs of this step
+
+        # Input ports: each gathers its values from the vector (outputs or scenario slots).
+        in_ports: dict[str, list[tuple[_Port, np.ndarray, str]]] = {}
+        for inst in order:
+            feeds: dict[str, list[tuple[int, int]]] = {"Real": [], "Integer": [], "Boolean": []}
+            for c in system.connections:
+                if c.dst_fmu == inst:
+                    v = ifaces[inst].variables[c.dst_var]
+                    feeds[v.type if v.type in feeds else "Real"].append(
+                        (v.value_reference, slot_of[f"{c.src_fmu}.{c.src_var}"]))
+            for v, col in self.series_inputs[inst]:
+                feeds[v.type if v.type in feeds else "Real"].append(
+                    (v.value_reference, n_out + col))
+            in_ports[inst] = []
+            for typ, pairs in feeds.items():
+                if pairs:
+                    port = _Port([p[0] for p in pairs],
+                                 ctypes.c_double if typ == "Real" else ctypes.c_int)
+                    in_ports[inst].append((port, np.array([p[1] for p in pairs]), typ))
+
+        n = self.n_steps
+        record = np.full((n + 1, n_out), np.nan)
+        status, message, steps = "ok", "", 0
+        current = "initialisation"
+        try:
+            for inst in order:
+                current = inst
+                s = slaves[inst]
+                s.instantiate()
+                s.fmu.setupExperiment(startTime=0.0, stopTime=n * self.h)
+                self._set_params(s, self.params[inst])
+            for inst in order:
+                current = inst
+                slaves[inst].fmu.enterInitializationMode()
+            vec[n_out:] = self.series[0]
+            for inst in order:
+                current = inst
+                self._set_inputs(slaves[inst], in_ports[inst], vec, scenario_only=True,
+                                 n_out=n_out)
+            for inst in order:
+                current = inst
+                slaves[inst].fmu.exitInitializationMode()
+            for inst in order:
+                current = inst
+                self._get_outputs(slaves[inst], out_ports[inst], vec)
+            self._check_nan(vec[:n_out], out_names, 0.0)
+            record[0] = vec[:n_out]
+            for k in range(n):
+                t_k = k * self.h
+                vec[n_out:] = self.series[k]
+                for inst in order:
+                    current = inst
+                    s = slaves[inst]
+                    self._set_inputs(s, in_ports[inst], vec)
+                    s.fmu.fmi2DoStep(s.fmu.component, t_k, self.h, 1)
+                    self._get_outputs(s, out_ports[inst], vec)
+                self._check_nan(vec[:n_out], out_names, (k + 1) * self.h)
+                record[k + 1] = vec[:n_out]
+                steps = k + 1
+        except _NanOutput as exc:
+            status, message = "error", str(exc)
+        except Exception as exc:  # noqa: BLE001 - FMU call failures of any kind end the run
+            s = slaves.get(current)
+            detail = s.last_error() if s else ""
+            when = f"t = {steps * self.h:.2f} s" if steps or current != "initialisation" else ""
+            message = f"{current}: {_describe(exc)}" + (f" at {when}" if when else "")
+            if detail:
+                message += f": {detail}"
+            status = "error"
+        finally:
+            for inst in order:
+                problem = slaves[inst].release()
+                if problem and status == "ok":
+                    status, message = "error", problem
+        log = [f"{inst}: [{_FMI_STATUS[min(st, 5)]}] {m.strip()}"
+               for inst in order for st, m in slaves[inst].messages if m.strip()]
+        rows = steps + 1 if status == "error" else n + 1
+        t_s = np.arange(n + 1) * self.h
+        outputs = {name: record[:rows, i].copy() for i, name in enumerate(out_names)}
+        t_s = t_s[:rows]
+        signals = self._signals(outputs, rows)
+        signals["t_s"] = t_s
+        return RunResult(sc.name, system.name, status, message, t_s, outputs, signals, log,
+                         time.perf_counter() - t0, steps)
+
+    # Helpers ------------------------------------------------------------------------------
+
+    @staticmethod
+    def _set_params(s: _Slave, params: list[tuple[object, object]]) -> None:
+        for variable, value in params:
+            vr = [variable.value_reference]
+            if variable.type == "Real":
+                s.fmu.setReal(vr, [float(value)])
+            elif variable.type in ("Integer", "Enumeration"):
+                s.fmu.setInteger(vr, [int(value)])
+            elif variable.type == "Boolean":
+                s.fmu.setBoolean(vr, [bool(value)])
+            elif variable.type == "String":
+                s.fmu.setString(vr, [str(value)])
+
+    @staticmethod
+    def _set_inputs(s: _Slave, ports, vec: np.ndarray, *, scenario_only: bool = False,
+                    n_out: int = 0) -> None:
+        fmu = s.fmu
+        for port, idx, typ in ports:
+            if scenario_only:  # during initialisation only the scenario values are known
+                sel = idx >= n_out
+                if not sel.any():
+                    continue
+                sub = _Port([port.vr[i] for i in np.flatnonzero(sel)],
+                            ctypes.c_double if typ == "Real" else ctypes.c_int)
+                port, idx = sub, idx[sel]
+            if typ == "Real":
+                port.np[:] = vec[idx]
+                fmu.fmi2SetReal(fmu.component, port.vr, port.n, port.buf)
+            elif typ == "Integer":
+                port.np[:] = np.rint(vec[idx])
+                fmu.fmi2SetInteger(fmu.component, port.vr, port.n, port.buf)
+            else:
+                port.np[:] = vec[idx] > 0.5
+                fmu.fmi2SetBoolean(fmu.component, port.vr, port.n, port.buf)
+
+    @staticmethod
+    def _get_outputs(s: _Slave, ports, vec: np.ndarray) -> None:
+        fmu = s.fmu
+        for typ, (port, slots) in ports.items():
+            if typ == "Real":
+                fmu.fmi2GetReal(fmu.component, port.vr, port.n, port.buf)
+            elif typ == "Integer":
+                fmu.fmi2GetInteger(fmu.component, port.vr, port.n, port.buf)
+            else:
+                fmu.fmi2GetBoolean(fmu.component, port.vr, port.n, port.buf)
+            vec[slots] = port.np
+
+    @staticmethod
+    def _check_nan(values: np.ndarray, names: list[str], t: float) -> None:
+        if np.isnan(values).any():
+            bad = [names[i] for i in np.flatnonzero(np.isnan(values))]
+            raise _NanOutput(f"NaN output {', '.join(bad[:5])} at t = {t:.2f} s")
+
+    def _signals(self, outputs: dict[str, np.ndarray], rows: int) -> dict[str, np.ndarray]:
+        """Canonical criteria signals; an FMU input resolves to whatever feeds it."""
+        system = self.cosim.system
+        feeders: dict[str, str] = {f"{c.dst_fmu}.{c.dst_var}": f"{c.src_fmu}.{c.src_var}"
+                                   for c in system.connections}
+        for b in system.inputs:
+            key = f"{b.dst_fmu}.{b.dst_var}"
+            feeders[key] = b.value.ref if b.value.is_ref else repr(float(b.value.literal))
+        signals: dict[str, np.ndarray] = {}
+        for name, src in system.signals.items():
+            seen = 0
+            while src in feeders and src not in outputs and seen < 10:
+                src, seen = feeders[src], seen + 1
+            if src in outputs:
+                signals[name] = outputs[src]
+            elif src.startswith("scenario."):
+                try:
+                    v = resolve_ref(self.scenario, src)
+                except KeyError:
+                    continue
+                if isinstance(v, np.ndarray):
+                    signals[name] = v[:rows].astype(float)
+            else:
+                try:
+                    signals[name] = np.full(rows, float(src))
+                except ValueError:
+                    continue
+        return signals
+
+
+class _NanOutput(Exception):
+    pass
+
+
+def _describe(exc: Exception) -> str:
+    text = str(exc).strip() or type(exc).__name__
+    return text
+
+
+def scenario_hash(scenario) -> str:
+    """SHA-256 over the scenario's YAML file and its trajectory file."""
+    h = hashlib.sha256()
+    path = Path(scenario.path) if scenario.path else None
+    if path and path.exists():
+        h.update(path.read_bytes())
+        traj = path.parent / scenario.trajectory_file
+        if traj.exists():
+            h.update(traj.read_bytes())
+    else:  # in-memory scenario: hash its content
+        h.update(repr(scenario.to_dict()).encode())
+        h.update(scenario.trajectory.to_csv(index=False).encode())
+    return h.hexdigest()
+

@@ -1,0 +1,503 @@
+"""Fan scenarios × systems out to worker processes (local pool) or a Dask cluster.
+
+A :class:`Job` is one scenario under one system. :func:`run_job` simulates it (mil.master),
+judges it (mil.criteria) and returns a plain, JSON-friendly :class:`JobResult` dict; it is
+what a worker executes, so everything it needs travels with the job (the scenario object,
+the system file's text, the FMU paths and hashes; FMU bytes too when workers run on
+other machines).
+
+:func:`run_jobs` calls ``on_result`` in the parent as each job finishes (so the report can be
+written incrementally), survives a crashing worker (its jobs become ERROR results) and on
+Ctrl-C cancels what has not started and returns what finished.
+"""
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import time
+import traceback
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+#: Signals kept for the per-scenario plots (canonical names, mil.criteria.SIGNALS).
+PLOT_SIGNALS = ("t_s", "gap_m", "pv_d_m", "v_mps", "v_human_mps", "pv_v_mps", "leader_v_mps",
+                "a_mps2", "a_cmd_mps2", "a_pred_mps2", "a_human_mps2", "ttc_s", "thw_s",
+                "has_target", "pv_in_lane", "collision")
+
+PASS, FAIL, ERROR = "PASS", "FAIL", "ERROR"
+
+
+@dataclass
+class Job:
+    """One scenario under one system."""
+
+    index: int
+    scenario: object  # mil.scenario.Scenario (validated in the parent)
+    scenario_hash: str
+    system_path: str
+    system_text: str  # the system file as read by the parent
+    fmu_paths: dict[str, str]
+    fmu_hashes: dict[str, str]
+    seed: int = 0
+
+    @property
+    def key(self) -> str:
+        return f"{self.scenario.name}@{Path(self.system_path).stem}"
+
+
+# --- executed in the worker -------------------------------------------------------------
+
+_COSIMS: dict[tuple, object] = {}
+_BLOB_DIR: Path | None = None
+
+
+def _fmu_paths_here(job: Job, blobs: Mapping[str, bytes] | None) -> dict[str, str]:
+    """FMU paths usable in this process: the job's, or written from shipped bytes."""
+    global _BLOB_DIR
+    from mil.master import file_sha256
+
+    paths = {}
+    for name, path in job.fmu_paths.items():
+        sha = job.fmu_hashes[name]
+        p = Path(path)
+        if p.is_file() and (blobs is None or file_sha256(p) == sha):
+            paths[name] = str(p)
+            continue
+        if blobs is None or name not in blobs:
+            raise FileNotFoundError(f"FMU {name} not found at {path} on this worker")
+        if _BLOB_DIR is None:
+            _BLOB_DIR = Path(tempfile.mkdtemp(prefix="mil-fmu-blobs-"))
+        q = _BLOB_DIR / f"{name}-{sha[:16]}.fmu"
+        if not q.exists():
+            q.write_bytes(blobs[name])
+        paths[name] = str(q)
+    return paths
+
+
+def _cosim(job: Job, blobs: Mapping[str, bytes] | None):
+    import yaml  # noqa: F401 - the system loader needs it
+
+    from mil.master import CoSimulation
+    from mil.system import _parse
+
+    key = (job.system_path, job.system_text, tuple(sorted(job.fmu_hashes.items())))
+    if key not in _COSIMS:
+        import yaml as _yaml
+
+        system, problems = _parse(_yaml.safe_load(job.system_text), Path(job.system_path))
+        if problems or system is None:
+            from mil.errors import ValidationError
+
+            raise ValidationError(problems)
+        _COSIMS[key] = CoSimulation(system, _fmu_paths_here(job, blobs))
+    return _COSIMS[key]
+
+
+def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict:
+    """Simulate and judge one job; never raises for a simulation problem (status ERROR)."""
+    from mil.criteria import Trace, evaluate
+
+    t0 = time.perf_counter()
+    sc = job.scenario
+    base = {
+        "index": job.index,
+        "scenario": sc.name,
+        "system": Path(job.system_path).stem,
+        "scenario_file": str(sc.path) if sc.path else None,
+        "scenario_hash": job.scenario_hash,
+        "description": sc.description,
+        "lane_change_time_s": float(sc.source.lane_change_time_s),
+        "duration_s": float(sc.duration_s),
+        "step_size_s": float(sc.step_size_s),
+        "worker_pid": os.getpid(),
+    }
+    try:
+        cosim = _cosim(job, blobs)
+        res = cosim.run(sc)
+    except Exception as exc:  # noqa: BLE001 - whatever broke, this job is an ERROR
+        return {**base, "status": ERROR, "message": f"{type(exc).__name__}: {exc}",
+                "verdicts": [_error_verdict(n, "not judged: the run did not start")
+                             for n in sc.criteria],
+                "metrics": {}, "series": {}, "log": traceback.format_exc().splitlines()[-20:],
+                "wall_s": time.perf_counter() - t0, "sim_wall_s": 0.0, "steps": 0,
+                "simulated_s": 0.0}
+    trace = Trace(_with_scenario_signals(res.signals, sc, len(res.t_s)), float(sc.step_size_s),
+                  float(sc.source.lane_change_time_s))
+    if res.status == "ok":
+        verdicts = [v.to_dict() for v in evaluate(trace, sc.criteria)]
+        statuses = {v["status"] for v in verdicts}
+        status = ERROR if ERROR in statuses else FAIL if FAIL in statuses else PASS
+        message = "; ".join(f"{v['name']}: {v['message'] or v['status']}"
+                            for v in verdicts if v["status"] != PASS)
+    else:
+        verdicts = [_error_verdict(n, f"not judged: {res.message}") for n in sc.criteria]
+        status, message = ERROR, res.message
+    metrics = {v["name"]: v["value"] for v in verdicts if v["status"] != ERROR}
+    return {
+        **base,
+        "status": status,
+        "message": message,
+        "verdicts": verdicts,
+        "metrics": metrics,
+        "series": _series_for_plot(trace.signals),
+        "log": res.log[-50:],
+        "wall_s": time.perf_counter() - t0,
+        "sim_wall_s": res.wall_s,
+        "steps": res.steps,
+        "simulated_s": res.steps * float(sc.step_size_s),
+    }
+
+
+def _error_verdict(name: str, message: str) -> dict:
+    return {"name": name, "status": ERROR, "value": None, "threshold": None,
+            "comparison": "", "unit": "", "message": message}
+
+
+def _with_scenario_signals(signals: Mapping[str, np.ndarray], sc, rows: int) -> dict:
+    out = dict(signals)
+    traj = sc.trajectory
+    for name, col in (("leader_v_mps", "leader_v_mps"), ("pv_v_mps", "pv_v_mps"),
+                      ("pv_in_lane", "pv_in_lane"), ("a_human_mps2", "sv_a_mps2"),
+                      ("v_human_mps", "sv_v_mps")):
+        if name not in out and col in traj.columns:
+            out[name] = traj[col].to_numpy(dtype=float)[:rows]
+    return out
+
+
+def _series_for_plot(signals: Mapping[str, np.ndarray]) -> dict[str, list]:
+    from fmus.plant.plant_core import TIME_SENTINEL_S
+
+    out: dict[str, list] = {}
+    for name in PLOT_SIGNALS:
+        if name not in signals:
+            continue
+        x = np.asarray(signals[name], dtype=float)
+        if name in ("ttc_s", "thw_s"):  # the plant's "undefined" sentinel → no point
+            x = np.where(x >= TIME_SENTINEL_S, np.nan, x)
+        out[name] = [None if not math.isfinite(v) else round(float(v), 4) for v in x]
+    return out
+
+
+# --- executed in the parent -------------------------------------------------------------
+
+
+def default_workers() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+class Interrupted(Exception):
+    """Ctrl-C during a run; ``results`` holds what had finished."""
+
+
+def run_jobs(jobs: list[Job], *, workers: int | None = None, scheduler: str | None = None,
+             on_result: Callable[[dict], None] | None = None,
+             progress: bool = True) -> tuple[list[dict], bool]:
+    """Run every job; returns (results in job order, interrupted?).
+
+    ``workers``: local processes (default: all cores; 1 runs in this process).
+    ``scheduler``: address of a Dask scheduler (``tcp://host:8786``) to run on instead.
+    """
+    from tqdm import tqdm
+
+    results: dict[int, dict] = {}
+    bar = tqdm(total=len(jobs), unit="run", disable=not progress, dynamic_ncols=True)
+
+    def done(r: dict) -> None:
+        results[r["index"]] = r
+        bar.update(1)
+        bar.set_postfix_str(f"{r['scenario']} {r['status']}", refresh=False)
+        if on_result is not None:
+            on_result(r)
+
+    interrupted = False
+    try:
+        if scheduler:
+            _run_dask(jobs, scheduler, done)
+        elif (workers or default_workers()) <= 1 or len(jobs) <= 1:
+            for job in jobs:
+                done(run_job(job))
+        else:
+            _run_pool(jobs, workers or default_workers(), done)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bar.close()
+    return [results[j.index] for j in jobs if j.index in results], interrupted
+
+
+def _crash_result(job: Job, message: str) -> dict:
+    sc = job.scenario
+    return {
+        "index": job.index, "scenario": sc.name, "system": Path(job.system_path).stem,
+        "scenario_file": str(sc.path) if sc.path else None, "scenario_hash": job.scenario_hash,
+        "description": sc.description,
+        "lane_change_time_s": float(sc.source.lane_change_time_s),
+        "duration_s": float(sc.duration_s), "step_size_s": float(sc.step_size_s),
+        "status": ERROR, "message": message,
+        "verdicts": [_error_verdict(n, f"not judged: {message}") for n in sc.criteria],
+        "metrics": {}, "series": {}, "log": [], "wall_s": 0.0, "sim_wall_s": 0.0,
+        "steps": 0, "simulated_s": 0.0, "worker_pid": None,
+    }
+
+
+def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None]) -> None:
+    """Local process pool; a crashed worker costs only the job it was running.
+
+    A worker that dies (segfault, os._exit, OOM kill) breaks the whole pool and fails every
+    unfinished future, so the culprit is unknown. The unfinished jobs are then rerun in a
+    one-worker pool, where jobs run in order: when that one breaks, the first unfinished
+    job is the one that crashed it (reported as ERROR) and the rest go on.
+    """
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    # forkserver: workers start from a clean process (no threads or FMU libraries of the
+    # parent inherited) and cheaper than spawn.
+    methods = mp.get_all_start_methods()
+    ctx = mp.get_context("forkserver" if "forkserver" in methods else "spawn")
+    pending, isolate = list(jobs), False
+    while pending:
+        pool = ProcessPoolExecutor(max_workers=1 if isolate else min(workers, len(pending)),
+                                   mp_context=ctx)
+        futures = [(pool.submit(run_job, job), job) for job in pending]
+        job_of = {fut: job for fut, job in futures}
+        reported: set[int] = set()
+        broken = False
+
+        def report(fut, job, reported: set[int] = reported) -> bool:
+            """Report a finished future; False when it died with the pool."""
+            try:
+                done(fut.result())
+            except BrokenProcessPool:
+                return False
+            except Exception as exc:  # noqa: BLE001 - e.g. a result that does not unpickle
+                done(_crash_result(job, f"worker failed: {type(exc).__name__}: {exc}"))
+            reported.add(job.index)
+            return True
+
+        try:
+            waiting = set(job_of)
+            while waiting and not broken:
+                finished, waiting = wait(waiting, return_when=FIRST_COMPLETED)
+                for fut in sorted(finished, key=lambda f: job_of[f].index):
+                    if not report(fut, job_of[fut]):
+                        broken = True
+        except KeyboardInterrupt:
+            pool.shutdown(wait=False, cancel_futures=True)
+            for proc in list((getattr(pool, "_processes", None) or {}).values()):
+                proc.terminate()
+            raise
+        pool.shutdown(wait=True, cancel_futures=True)
+        if not broken:
+            return
+        for fut, job in futures:  # results that arrived before the break still count
+            if job.index not in reported and fut.done() and fut.exception() is None:
+                report(fut, job)
+        left = [job for _, job in futures if job.index not in reported]
+        if isolate and left:
+            done(_crash_result(left[0], "the worker process crashed while running this "
+                                        "scenario (segfault, kill or os._exit)"))
+            left = left[1:]
+        pending, isolate = left, True
+
+
+def _run_dask(jobs: list[Job], address: str, done: Callable[[dict], None]) -> None:
+    from distributed import Client, as_completed
+
+    client = Client(address, timeout="20s")
+    try:
+        # Ship the FMUs' bytes once, for workers on machines that do not share this file
+        # system (used only where a path is missing or differs).
+        blobs = {n: Path(p).read_bytes() for job in jobs for n, p in job.fmu_paths.items()}
+        blob_future = client.scatter(blobs, broadcast=True) if blobs else None
+        futures = [client.submit(run_job, job, blob_future, key=f"mil-{job.index}-{job.key}",
+                                 pure=False) for job in jobs]
+        by_key = {f.key: j for f, j in zip(futures, jobs, strict=True)}
+        try:
+            for fut in as_completed(futures):
+                job = by_key[fut.key]
+                try:
+                    done(fut.result())
+                except Exception as exc:  # noqa: BLE001 - a worker died or the task failed
+                    done(_crash_result(job, f"Dask task failed: {type(exc).__name__}: {exc}"))
+        except KeyboardInterrupt:
+            client.cancel(futures)
+            raise
+    finally:
+        client.close()
+
+
+# --- the whole `mil run` ------------------------------------------------------------------
+
+
+@dataclass
+class RunSummary:
+    out_dir: Path
+    index_html: Path
+    results: list[dict]
+    interrupted: bool
+    input_errors: list[dict]
+    exit_code: int
+
+    def text(self) -> str:
+        n = len(self.results)
+        c = {s: sum(r["status"] == s for r in self.results) for s in (PASS, FAIL, ERROR)}
+        rate = f"{100 * c[PASS] / n:.1f} %" if n else "–"
+        head = "interrupted: " if self.interrupted else ""
+        extra = f", {len(self.input_errors)} bad input files" if self.input_errors else ""
+        return (f"{head}{n} runs: {c[PASS]} passed, {c[FAIL]} failed, {c[ERROR]} errors "
+                f"(pass rate {rate}){extra}")
+
+
+def expand_patterns(patterns: list[str]) -> list[Path]:
+    """Scenario files named by paths, folders (their *.yaml) or glob patterns, sorted."""
+    import glob
+
+    from mil.errors import InputError
+
+    files: list[Path] = []
+    for pat in patterns:
+        p = Path(pat)
+        if p.is_dir():
+            found = sorted(p.glob("*.yaml")) + sorted(p.glob("*.yml"))
+        elif any(ch in pat for ch in "*?["):
+            found = [Path(x) for x in sorted(glob.glob(pat)) if Path(x).is_file()]
+        else:
+            found = [p] if p.is_file() else []
+            if not found:
+                raise InputError("no such scenario file", file=pat)
+        if not found:
+            raise InputError("matches no scenario file", file=pat)
+        files += found
+    seen, out = set(), []
+    for f in files:
+        key = f.resolve()
+        if key not in seen:
+            seen.add(key)
+            out.append(f)
+    return out
+
+
+def _default_out_dir() -> Path:
+    from datetime import datetime, timezone
+
+    base = Path("reports") / datetime.now(timezone.utc).strftime("run-%Y%m%d-%H%M%S")
+    out, k = base, 2
+    while out.exists():
+        out, k = Path(f"{base}-{k}"), k + 1
+    return out
+
+
+def verify(patterns: list[str], *, systems: list[str] | None = None,
+           out_dir: str | Path | None = None, workers: int | None = None,
+           scheduler: str | None = None, fmu_dir: str | Path = "build/fmus",
+           fmu_paths: Mapping[str, str | Path] | None = None, keep_going: bool = False,
+           progress: bool = True, command: list[str] | None = None,
+           report_interval_s: float = 2.0) -> RunSummary:
+    """Everything `mil run` does: load, check, build, simulate, judge, report.
+
+    patterns: scenario files / folders / globs. systems: system names or files (default:
+    each scenario's ``controller``). fmu_paths: prebuilt FMUs (default: build them into
+    ``fmu_dir`` with fmus.build.build_all). Every input is checked before anything is
+    written: malformed scenario or system files raise ValidationError (exit code 2) unless
+    ``keep_going`` (then they are listed as input errors and the rest runs).
+    """
+    from mil.errors import (
+        EXIT_BAD_INPUT,
+        EXIT_ERROR,
+        EXIT_FAIL,
+        EXIT_INTERRUPTED,
+        EXIT_OK,
+        Problem,
+        ValidationError,
+    )
+    from mil.master import CoSimulation, file_sha256, scenario_hash
+    from mil.report import ReportWriter, RunInfo
+    from mil.scenario import load_scenarios
+    from mil.system import FmuInterface, load_system, system_path
+
+    files = expand_patterns(patterns)
+    scenarios, errors = load_scenarios(files)
+    problems = [p for e in errors for p in e.problems]
+    input_errors = [{"file": p.file, "message": str(p)} for p in problems]
+
+    names = list(dict.fromkeys(systems)) if systems else sorted({s.controller for s in scenarios})
+    sys_problems: list[Problem] = []
+    sys_files: dict[str, Path] = {}
+    for name in names:
+        try:
+            sys_files[name] = system_path(name)
+        except Exception as exc:  # noqa: BLE001 - unknown system name
+            sys_problems.append(Problem(str(name), "--system" if systems else "controller",
+                                        str(exc)))
+    if sys_problems or (problems and not keep_going):
+        raise ValidationError(problems + sys_problems)
+
+    if fmu_paths is None:
+        from fmus.build import build_all
+
+        fmu_paths = build_all(Path(fmu_dir))
+    fmu_paths = {k: Path(v) for k, v in fmu_paths.items()}
+    interfaces = {n: FmuInterface.read(n, p) for n, p in fmu_paths.items()}
+    loaded_systems = {}
+    for name, path in sys_files.items():
+        try:
+            loaded_systems[name] = load_system(path, interfaces)
+        except ValidationError as exc:
+            sys_problems += exc.problems
+    if sys_problems:
+        raise ValidationError(sys_problems)
+
+    # Bind every scenario to every system now: a reference the scenario cannot satisfy is
+    # bad input, found before anything is written.
+    cosims = {name: CoSimulation(s, fmu_paths) for name, s in loaded_systems.items()}
+    pairs = [(sc, name) for sc in scenarios
+             for name in (names if systems else [sc.controller])]
+    bind_problems: list[Problem] = []
+    for sc, name in pairs:
+        try:
+            cosims[name].bind(sc)
+        except ValidationError as exc:
+            bind_problems += exc.problems
+    if bind_problems:
+        raise ValidationError(bind_problems)
+
+    fmu_hashes = {n: file_sha256(p) for n, p in fmu_paths.items()}
+    jobs = []
+    for k, (sc, name) in enumerate(pairs):
+        s = loaded_systems[name]
+        jobs.append(Job(k, sc, scenario_hash(sc), str(s.path),
+                        Path(s.path).read_text(encoding="utf-8"),
+                        {n: str(p) for n, p in fmu_paths.items()}, fmu_hashes))
+
+    out = Path(out_dir) if out_dir else _default_out_dir()
+    info = RunInfo(
+        name=out.name, command=command or ["mil", "run", *patterns],
+        systems={s.name: {"path": str(s.path), "sha256": file_sha256(Path(s.path)),
+                          "description": s.description} for s in loaded_systems.values()},
+        fmus={n: {"path": str(p), "sha256": fmu_hashes[n]} for n, p in fmu_paths.items()},
+        input_errors=input_errors, planned=len(jobs))
+    writer = ReportWriter(out, info, interval_s=report_interval_s)
+    results, interrupted = run_jobs(jobs, workers=workers, scheduler=scheduler,
+                                    on_result=writer.add, progress=progress)
+    index = writer.finish("interrupted" if interrupted else "complete")
+    statuses = {r["status"] for r in results}
+    if interrupted:
+        code = EXIT_INTERRUPTED
+    elif input_errors:
+        code = EXIT_BAD_INPUT
+    elif ERROR in statuses:
+        code = EXIT_ERROR
+    elif FAIL in statuses:
+        code = EXIT_FAIL
+    else:
+        code = EXIT_OK
+    return RunSummary(out, index, results, interrupted, input_errors, code)
