@@ -128,7 +128,7 @@ class Plant:
         self.v_mps = float(v0_mps)
         self.a_act_mps2 = float(a0_mps2)  # actuator (lag) state
         self.a_mps2 = float(a0_mps2)  # vehicle acceleration (actuator minus resistances)
-        self.collided = False  # latched: an in-lane vehicle ahead overlapped the SV
+        self.collided = False  # latched by step(): an in-lane vehicle ahead overlapped the SV
 
     def get_state(self) -> dict[str, float]:
         return {"x_m": self.x_m, "v_mps": self.v_mps, "a_act_mps2": self.a_act_mps2,
@@ -151,7 +151,15 @@ class Plant:
 
     def step(self, a_cmd_mps2: float, dt_s: float, leader: Vehicle | tuple | None = None,
              pv: Vehicle | tuple | None = None) -> Sensed:
-        """Advance by ``dt_s`` with the command held; return the sensor reading after it."""
+        """Advance by ``dt_s`` with the command held.
+
+        ``leader`` / ``pv``: the replayed vehicles at the start of the step (the same
+        instant as the SV's current state); an overlap with an in-lane one ahead latches
+        :attr:`collided`. Returns the sensor reading at the start of the step.
+        """
+        sensed = self.sense(leader, pv)
+        if sensed.overlap:
+            self.collided = True
         if not math.isfinite(a_cmd_mps2):
             raise ValueError(f"plant input a_cmd_mps2={a_cmd_mps2!r} is not finite")
         if not (math.isfinite(dt_s) and dt_s > 0):
@@ -182,7 +190,7 @@ class Plant:
         if self.v_mps == 0.0 and a_vehicle < 0.0:
             a_vehicle = 0.0  # standing still: the brakes hold, no backwards motion
         self.a_mps2 = a_vehicle
-        return self.sense(leader, pv)
+        return sensed
 
     def _stop_time_s(self, u_net: float, a0: float, dt_s: float) -> float:
         """Time in [0, dt] at which v(t) = v + u_net t + a0 tau (1 - e^{-t/tau}) reaches 0."""
@@ -199,7 +207,7 @@ class Plant:
 
     def sense(self, leader: Vehicle | tuple | None = None,
               pv: Vehicle | tuple | None = None) -> Sensed:
-        """Sensor reading for the current state; latches :attr:`collided`."""
+        """Sensor reading for the current state and the given vehicles (changes nothing)."""
         others = tuple(Vehicle(*o) for o in (leader, pv) if o is not None)
         for o in others:
             for name, value in zip(("x_m", "v_mps", "length_m"), o[:3], strict=True):
@@ -207,8 +215,5 @@ class Plant:
                     raise ValueError(f"plant input vehicle {name}={value!r} is not finite")
             if o.length_m <= 0:
                 raise ValueError(f"plant input vehicle length_m={o.length_m!r} must be > 0")
-        sensed = sense(self.x_m, self.v_mps, self.params.length_m, others,
-                       self.params.sensor_range_m)
-        if sensed.overlap:
-            self.collided = True
-        return sensed
+        return sense(self.x_m, self.v_mps, self.params.length_m, others,
+                     self.params.sensor_range_m)

@@ -1,0 +1,169 @@
+"""Build the three mil FMUs with pythonfmu, cached by content hash (``mil build``).
+
+Each FMU is staged in a temporary folder under per-FMU module names, because every
+pythonfmu FMU in one process shares one interpreter and one ``sys.modules``:
+
+    mil_<name>_fmu.py   the wrapper (fmus/<name>/<name>_fmu.py)
+    mil_<name>_fmi.py   fmus/fmi_base.py
+    <name>_core.py      the pure core (flat import inside the FMU)
+    lstm/               predictor only: weights.npz + meta.json
+
+The hash covers every staged file, the predictor's resources, this file and the pythonfmu
+version; an FMU whose hash matches the ``<name>.fmu.sha256`` next to it is reused. Works
+offline (pythonfmu ships its binaries). Nothing here imports ``mil``.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+DEFAULT_OUT_DIR = HERE.parent / "build" / "fmus"
+DEFAULT_PREDICTOR_RESOURCES = HERE / "predictor" / "resources"
+FMU_NAMES = ("plant", "predictor", "controller")
+PREDICTOR_RESOURCE_FILES = ("weights.npz", "meta.json")
+
+# pythonfmu options written into the model description's <CoSimulation> element
+FMI_OPTIONS = {
+    "canGetAndSetFMUstate": True,
+    "canSerializeFMUstate": True,
+    "canHandleVariableCommunicationStepSize": True,
+    "canBeInstantiatedOnlyOncePerProcess": False,
+    "needsExecutionTool": True,  # a Python interpreter (libpython) must be available
+}
+
+
+@dataclass
+class FmuSpec:
+    name: str
+    sources: dict[str, Path]  # staged file name -> source
+    data_dirs: dict[str, Path] = field(default_factory=dict)  # staged folder -> source folder
+
+    @property
+    def script(self) -> str:
+        return f"mil_{self.name}_fmu.py"
+
+
+@dataclass
+class BuildResult:
+    name: str
+    path: Path
+    rebuilt: bool
+    digest: str
+
+
+def fmu_specs(predictor_resources: str | Path | None = None) -> dict[str, FmuSpec]:
+    """What goes into each FMU."""
+    resources = Path(predictor_resources or DEFAULT_PREDICTOR_RESOURCES)
+    base = HERE / "fmi_base.py"
+    specs = {}
+    for name in FMU_NAMES:
+        sources = {
+            f"mil_{name}_fmu.py": HERE / name / f"{name}_fmu.py",
+            f"mil_{name}_fmi.py": base,
+            f"{name}_core.py": HERE / name / f"{name}_core.py",
+        }
+        specs[name] = FmuSpec(name, sources)
+    specs["predictor"].data_dirs["lstm"] = resources
+    return specs
+
+
+def _pythonfmu_version() -> str:
+    from pythonfmu import __version__
+
+    return str(__version__)
+
+
+def content_hash(spec: FmuSpec) -> str:
+    """SHA-256 of everything that ends up in (or shapes) the FMU."""
+    h = hashlib.sha256()
+    h.update(f"pythonfmu {_pythonfmu_version()}\n".encode())
+    h.update(Path(__file__).read_bytes())
+    for staged, src in sorted(spec.sources.items()):
+        h.update(f"\0{staged}\0".encode())
+        h.update(src.read_bytes())
+    for staged, folder in sorted(spec.data_dirs.items()):
+        for f in sorted(p for p in folder.rglob("*") if p.is_file()):
+            h.update(f"\0{staged}/{f.relative_to(folder).as_posix()}\0".encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()
+
+
+def _check_inputs(spec: FmuSpec) -> None:
+    for src in spec.sources.values():
+        if not src.is_file():
+            raise FileNotFoundError(f"FMU {spec.name!r}: source file missing: {src}")
+    for folder in spec.data_dirs.values():
+        missing = [f for f in PREDICTOR_RESOURCE_FILES if not (folder / f).is_file()]
+        if missing:
+            raise FileNotFoundError(
+                f"FMU {spec.name!r}: resource file(s) {', '.join(missing)} missing in {folder} "
+                "(export trained weights with `mil train`, or pass predictor_resources=DIR "
+                "with a weights.npz + meta.json)")
+
+
+def build_fmu(spec: FmuSpec, out_dir: str | Path, force: bool = False) -> BuildResult:
+    """Build one FMU into ``out_dir/<name>.fmu`` unless an up-to-date one is there."""
+    _check_inputs(spec)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    target = out / f"{spec.name}.fmu"
+    stamp = out / f"{spec.name}.fmu.sha256"
+    digest = content_hash(spec)
+    if not force and target.is_file() and stamp.is_file() \
+            and stamp.read_text().strip() == digest:
+        return BuildResult(spec.name, target, False, digest)
+
+    from pythonfmu import FmuBuilder
+
+    with tempfile.TemporaryDirectory(prefix=f"mil_{spec.name}_stage_") as tmp:
+        stage = Path(tmp)
+        for staged, src in spec.sources.items():
+            shutil.copy2(src, stage / staged)
+        for staged, folder in spec.data_dirs.items():
+            (stage / staged).mkdir()
+            for f in PREDICTOR_RESOURCE_FILES:
+                shutil.copy2(folder / f, stage / staged / f)
+        project_files = [stage / n for n in spec.sources if n != spec.script]
+        project_files += [stage / n for n in spec.data_dirs]
+        partial = out / f".{spec.name}.partial.fmu"
+        modules = [Path(n).stem for n in spec.sources]
+        saved_path = list(sys.path)
+        try:
+            FmuBuilder.build_FMU(stage / spec.script, dest=partial,
+                                 project_files=project_files, **FMI_OPTIONS)
+        finally:
+            # pythonfmu imports the staged modules in this process and leaves the staging
+            # folder on sys.path: undo both so a later build or FMU load is not shadowed.
+            sys.path[:] = saved_path
+            for m in modules:
+                sys.modules.pop(m, None)
+        os.replace(partial, target)
+    stamp.write_text(digest + "\n")
+    return BuildResult(spec.name, target, True, digest)
+
+
+def build_all_results(out_dir: str | Path | None = None, force: bool = False,
+                      predictor_resources: str | Path | None = None,
+                      names: tuple[str, ...] | list[str] = FMU_NAMES) -> list[BuildResult]:
+    """Build (or reuse) the named FMUs; returns what was built and what was reused."""
+    out = Path(out_dir) if out_dir is not None else DEFAULT_OUT_DIR
+    specs = fmu_specs(predictor_resources)
+    unknown = [n for n in names if n not in specs]
+    if unknown:
+        raise ValueError(f"unknown FMU name(s) {unknown}; expected some of {list(FMU_NAMES)}")
+    for n in names:  # report every missing input before building anything
+        _check_inputs(specs[n])
+    return [build_fmu(specs[n], out, force) for n in names]
+
+
+def build_all(out_dir: str | Path | None = None, force: bool = False,
+              predictor_resources: str | Path | None = None) -> dict[str, Path]:
+    """Build the three FMUs into ``out_dir`` (default ``build/fmus/``); name -> path."""
+    results = build_all_results(out_dir, force, predictor_resources)
+    return {r.name: r.path for r in results}

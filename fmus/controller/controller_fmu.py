@@ -1,0 +1,191 @@
+"""FMI 2.0 co-simulation wrapper of the MPC ACC controller (delegates to controller_core).
+
+Built by ``fmus/build.py`` into ``controller.fmu``; inside the FMU this file is
+``mil_controller_fmu.py`` and imports the flat modules ``controller_core`` and
+``mil_controller_fmi`` (a copy of ``fmus/fmi_base.py``). The MPC is solved once per
+``doStep`` from the inputs at the step's start; the command is an output after the step
+(one communication step of latency, like an ECU cycle). Variables: docs/fmus.md.
+"""
+from __future__ import annotations
+
+import math
+
+import controller_core
+import mil_controller_fmi as fmi_base
+import numpy as np
+from pythonfmu import Fmi2Slave
+from pythonfmu.default_experiment import DefaultExperiment
+
+#: Reference inputs a_ref_1..a_ref_K at t + k * REF_STEP_S (the predictor's MPC grid).
+N_REF = 30
+REF_STEP_S = 0.1
+REF_TIMES_S = REF_STEP_S * np.arange(1, N_REF + 1)
+
+#: MpcParams field -> (unit, description) exposed as FMI parameters.
+PARAMETERS = {
+    "ts_s": ("s", "MPC prediction step"),
+    "time_gap_s": ("s", "desired time gap of the constant-time-gap spacing"),
+    "standstill_m": ("m", "desired gap at standstill"),
+    "safe_time_gap_s": ("s", "time gap of the soft safety constraint (ISO 15622 minimum)"),
+    "safe_standstill_m": ("m", "standstill distance of the soft safety constraint"),
+    "a_min_mps2": ("m/s2", "most negative command (ISO 15622: -3.5 m/s2)"),
+    "a_max_mps2": ("m/s2", "largest command (ISO 15622: 2 m/s2 above 20 m/s)"),
+    "jerk_max_mps3": ("m/s3", "limit on the change of command (ISO 15622: 2.5 m/s3)"),
+    "tau_s": ("s", "actuator lag of the MPC's prediction model"),
+    "v_set_mps": ("m/s", "driver's set speed"),
+    "w_gap": ("1/m", "weight of the spacing error squared [1/m2]"),
+    "w_v_rel": ("1", "weight of the relative speed squared [s2/m2]"),
+    "w_speed": ("1", "weight of the set-speed error squared without target [s2/m2]"),
+    "w_accel": ("1", "weight of the command squared [s4/m2]"),
+    "w_jerk": ("1", "weight of the command change squared [s4/m2]"),
+    "w_ref": ("1", "weight of the reference-tracking error squared [s4/m2] (use_ref)"),
+    "w_slack_safety": ("1/m", "L1 penalty of violating the safety gap (exact penalty)"),
+    "w_slack_speed": ("1", "L1 penalty of exceeding the set speed [s/m]"),
+    "eps_abs": ("1", "OSQP absolute tolerance"),
+    "eps_rel": ("1", "OSQP relative tolerance"),
+}
+INTEGER_PARAMETERS = {
+    "horizon_steps": "number of MPC steps in the horizon (horizon = ts_s * horizon_steps)",
+    "max_iter": "OSQP iteration limit",
+}
+STATE_INPUTS = ("gap_m", "v_rel_mps", "v_mps", "a_mps2")
+OUTPUTS = ("a_cmd_mps2", "solver_status", "solve_time_s", "fallback")
+
+
+class MilController(Fmi2Slave):
+    author = "mil"
+    description = ("Linear MPC adaptive cruise controller (constant time gap, ISO 15622 "
+                   "limits, soft safety constraints, OSQP via CasADi, warm start)")
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.default_experiment = DefaultExperiment(start_time=0.0, step_size=0.04)
+        defaults = controller_core.MpcParams()
+        for name in (*PARAMETERS, *INTEGER_PARAMETERS):
+            setattr(self, name, getattr(defaults, name))
+        self.use_ref = False
+        self.gap_m, self.v_rel_mps, self.v_mps, self.a_mps2 = 200.0, 0.0, 25.0, 0.0
+        self.has_target = False
+        for k in range(1, N_REF + 1):
+            setattr(self, f"a_ref_{k}", 0.0)
+        self.a_cmd_mps2, self.solver_status, self.solve_time_s = 0.0, 0, 0.0
+        self.fallback = False
+
+        d = self._decl = fmi_base.Declarations(self)
+        for name, (unit, text) in PARAMETERS.items():
+            d.parameter(name, text, unit)
+        for name, text in INTEGER_PARAMETERS.items():
+            d.parameter(name, text, kind="integer")
+        d.parameter("use_ref", "track the reference inputs a_ref_k when safe (the predictor's "
+                    "human-like acceleration)", kind="boolean")
+        d.real_input("gap_m", "bumper-to-bumper gap to the target vehicle", "m")
+        d.real_input("v_rel_mps", "target speed minus SV speed (positive: opening)", "m/s")
+        d.real_input("v_mps", "SV speed", "m/s")
+        d.real_input("a_mps2", "SV acceleration", "m/s2")
+        d.boolean_input("has_target", "a target vehicle is present (else: set-speed control)")
+        for k in range(1, N_REF + 1):
+            d.real_input(f"a_ref_{k}", f"reference SV acceleration at t + {k * REF_STEP_S:.1f} s "
+                         "(used when use_ref)", "m/s2")
+        d.real_output("a_cmd_mps2", "acceleration command (maximum braking if fallback)",
+                      "m/s2")
+        d.integer_output("solver_status", "0 solved, 1 solved inaccurately (used), "
+                         "2 failed (fallback)")
+        d.real_output("solve_time_s", "wall time of the last QP solve", "s")
+        d.boolean_output("fallback", "the solver failed and maximum braking was commanded")
+
+        self._core: controller_core.MpcController | None = None
+        self._core_params: tuple | None = None
+        self._initialized = False
+
+    # -- model description ------------------------------------------------------------------
+    def to_xml(self, model_options=None):
+        root = super().to_xml(model_options or {})
+        no_feedthrough = {name: () for name in OUTPUTS}  # computed in doStep only
+        return fmi_base.complete_model_description(root, self._decl.units, no_feedthrough,
+                                                   no_feedthrough)
+
+    # -- core ------------------------------------------------------------------------------
+    def _ensure_core(self) -> None:
+        if self._initialized:
+            return
+        names = (*PARAMETERS, *INTEGER_PARAMETERS)
+        key = tuple(getattr(self, n) for n in names)
+        if key != self._core_params:
+            values = {n: getattr(self, n) for n in names}
+            for n in INTEGER_PARAMETERS:
+                values[n] = int(values[n])
+            self._core = controller_core.MpcController(controller_core.MpcParams(**values))
+            self._core_params = key
+            p = self._core.params
+            grid = p.ts_s * np.arange(1, self._core.n + 1)
+            # reference at the MPC's own grid: linear interpolation, held beyond 3 s
+            self._ref_identity = bool(np.array_equal(np.round(grid, 12),
+                                                     np.round(REF_TIMES_S, 12)))
+            self._ref_grid = grid
+
+    def _reference(self) -> np.ndarray:
+        ref = np.array([getattr(self, f"a_ref_{k}") for k in range(1, N_REF + 1)])
+        if self._ref_identity:
+            return ref
+        return np.interp(self._ref_grid, REF_TIMES_S, ref)
+
+    # -- FMI -------------------------------------------------------------------------------
+    def set_real(self, vrs, values):
+        bad = [(self.vars[vr].name, v) for vr, v in zip(vrs, values, strict=True)
+               if not math.isfinite(v)]
+        if bad:
+            exc = ValueError("input not finite: " + ", ".join(f"{n}={v!r}" for n, v in bad))
+            fmi_base.log_error(self, exc)
+            raise exc
+        super().set_real(vrs, values)
+
+    def exit_initialization_mode(self):
+        try:
+            self._ensure_core()
+        except ValueError as exc:
+            fmi_base.log_error(self, exc)
+            raise
+        self._initialized = True
+
+    def do_step(self, current_time, step_size):
+        try:
+            self._ensure_core()
+            if self.v_mps < 0.0:
+                raise ValueError(f"input v_mps={self.v_mps!r} must be >= 0")
+            ref = self._reference() if self.use_ref else None
+            result = self._core.step(self.gap_m, self.v_rel_mps, self.v_mps, self.a_mps2,
+                                     bool(self.has_target), ref, step_size)
+        except ValueError as exc:
+            fmi_base.log_error(self, exc)
+            raise
+        self.a_cmd_mps2 = result.a_cmd_mps2
+        self.solver_status = int(result.status)
+        self.solve_time_s = result.solve_time_s
+        self.fallback = bool(result.fallback)
+        if result.fallback:
+            self.log(f"MPC failed at t={current_time:.3f} s: maximum braking "
+                     f"{result.a_cmd_mps2} m/s2 commanded", fmi_base.Fmi2Status.warning)
+        return True
+
+    # -- FMU state --------------------------------------------------------------------------
+    def _get_fmu_state(self):
+        d = self._decl
+        self._ensure_core()
+        return {"vars": d.values(d.parameters + d.inputs + d.outputs),
+                "core": self._core.get_state(), "initialized": self._initialized}
+
+    def _set_fmu_state(self, state):
+        for name, value in state["vars"].items():
+            setattr(self, name, value)
+        self._initialized = False
+        self._ensure_core()
+        self._core.set_state(state["core"])
+        self._initialized = bool(state["initialized"])
+
+    @staticmethod
+    def _fmu_state_to_bytes(state) -> bytes:
+        return fmi_base.encode_state(state)
+
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes):
+        return fmi_base.decode_state(state)

@@ -1,0 +1,232 @@
+"""What every mil FMU wrapper needs on top of pythonfmu 0.7.0 (no ``mil`` import here).
+
+pythonfmu writes no unit definitions, no output ``dependencies`` and no
+``InitialUnknowns``; :func:`complete_model_description` adds them to the XML its
+``Fmi2Slave.to_xml()`` returns. :func:`encode_state` / :func:`decode_state` serialise an FMU
+state that holds numpy arrays (pythonfmu's default JSON cannot), losslessly.
+
+``fmus/build.py`` copies this file into each FMU under a per-FMU module name
+(``mil_<fmu>_fmi.py``), because all pythonfmu FMUs in one process share one interpreter
+and one ``sys.modules``: two FMUs must never import a module of the same name from
+different places.
+"""
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Mapping
+from xml.etree.ElementTree import Element, SubElement
+
+import numpy as np
+from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
+from pythonfmu.variables import Boolean, Integer, Real
+
+#: SI units used by the mil FMUs, as FMI 2.0 BaseUnit exponents.
+UNITS: dict[str, dict[str, int]] = {
+    "m": {"m": 1},
+    "m/s": {"m": 1, "s": -1},
+    "m/s2": {"m": 1, "s": -2},
+    "m/s3": {"m": 1, "s": -3},
+    "s": {"s": 1},
+    "1/s": {"s": -1},
+    "1/m": {"m": -1},
+    "rad": {"rad": 1},
+    "1": {},
+}
+
+
+def complete_model_description(
+    root: Element,
+    units: Mapping[str, str],
+    output_dependencies: Mapping[str, Iterable[str]],
+    initial_dependencies: Mapping[str, Iterable[str]],
+) -> Element:
+    """Add units, Outputs dependencies and InitialUnknowns to pythonfmu's model description.
+
+    ``units``: variable name -> unit (a key of :data:`UNITS`), for Real variables.
+    ``output_dependencies``: output name -> names of the inputs it depends on directly
+    (empty: computed in doStep only, no direct feedthrough).
+    ``initial_dependencies``: output name -> names of the parameters and inputs its value
+    in initialization mode depends on.
+    """
+    variables = root.find("ModelVariables")
+    index_of: dict[str, int] = {}
+    causality: dict[str, str] = {}
+    for i, sv in enumerate(variables.findall("ScalarVariable"), start=1):
+        name = sv.get("name")
+        index_of[name] = i
+        causality[name] = sv.get("causality", "local")
+        real = sv.find("Real")
+        if real is not None and name in units:
+            unit = units[name]
+            if unit not in UNITS:
+                raise ValueError(f"unit {unit!r} of variable {name!r} is not in UNITS")
+            real.set("unit", unit)
+    unknown = [n for n in units if n not in index_of]
+    if unknown:
+        raise ValueError(f"units given for unknown variables: {unknown}")
+
+    used = sorted({units[n] for n in units if n in index_of})
+    if used:
+        definitions = Element("UnitDefinitions")
+        for unit in used:
+            u = SubElement(definitions, "Unit", {"name": unit})
+            SubElement(u, "BaseUnit", {k: str(v) for k, v in UNITS[unit].items()})
+        # FMI 2.0 schema order: CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories…
+        children = list(root)
+        position = next(i for i, c in enumerate(children) if c.tag == "CoSimulation") + 1
+        root.insert(position, definitions)
+
+    outputs = [n for n in index_of if causality[n] == "output"]
+    missing = [n for n in outputs if n not in output_dependencies]
+    if missing:
+        raise ValueError(f"output dependencies not declared for: {missing}")
+
+    def indices(names: Iterable[str]) -> str:
+        names = list(names)
+        bad = [n for n in names if n not in index_of]
+        if bad:
+            raise ValueError(f"dependencies on unknown variables: {bad}")
+        return " ".join(str(index_of[n]) for n in sorted(names, key=index_of.get))
+
+    structure = root.find("ModelStructure")
+    for child in list(structure):
+        structure.remove(child)
+    out_node = SubElement(structure, "Outputs")
+    for name in outputs:
+        SubElement(out_node, "Unknown", {"index": str(index_of[name]),
+                                         "dependencies": indices(output_dependencies[name])})
+    init_node = SubElement(structure, "InitialUnknowns")
+    for name in outputs:  # every output has initial="calculated" (the FMI default)
+        SubElement(init_node, "Unknown", {"index": str(index_of[name]),
+                                          "dependencies": indices(initial_dependencies.get(
+                                              name, ()))})
+    return root
+
+
+def _to_jsonable(value):
+    if isinstance(value, np.ndarray):
+        return {"__ndarray__": [_float_or_str(x) for x in value.ravel().tolist()],
+                "dtype": str(value.dtype), "shape": list(value.shape)}
+    if isinstance(value, dict):
+        return {"__dict__": [[k, _to_jsonable(v)] for k, v in value.items()]}
+    if isinstance(value, (list, tuple)):
+        return [_to_jsonable(v) for v in value]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return _float_or_str(float(value))
+    if value is None or isinstance(value, str):
+        return value
+    raise TypeError(f"cannot serialise FMU state value of type {type(value).__name__}")
+
+
+def _float_or_str(x):
+    # JSON has no NaN/inf; repr() of a finite float round-trips exactly
+    if isinstance(x, float) and not math.isfinite(x):
+        return {"__float__": repr(x)}
+    return x
+
+
+def _from_jsonable(value):
+    if isinstance(value, dict):
+        if "__ndarray__" in value:
+            flat = [float(x["__float__"]) if isinstance(x, dict) else x
+                    for x in value["__ndarray__"]]
+            return np.array(flat, dtype=value["dtype"]).reshape(value["shape"])
+        if "__dict__" in value:
+            return {k: _from_jsonable(v) for k, v in value["__dict__"]}
+        if "__float__" in value:
+            return float(value["__float__"])
+    if isinstance(value, list):
+        return [_from_jsonable(v) for v in value]
+    return value
+
+
+def encode_state(state: dict) -> bytes:
+    """Lossless JSON bytes of an FMU state (dicts, lists, scalars and numpy arrays)."""
+    return json.dumps(_to_jsonable(state), separators=(",", ":")).encode("utf-8")
+
+
+def decode_state(data: bytes) -> dict:
+    """Inverse of :func:`encode_state`; raises ValueError on bytes that are not a state."""
+    try:
+        state = _from_jsonable(json.loads(bytes(data).decode("utf-8")))
+    except (UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError) as exc:
+        raise ValueError(f"not a serialised FMU state: {exc}") from None
+    if not isinstance(state, dict):
+        raise ValueError("not a serialised FMU state: expected an object")
+    return state
+
+
+def check_finite(values: Mapping[str, float], what: str) -> None:
+    """Raise ValueError naming every value that is NaN or infinite."""
+    bad = [f"{k}={v!r}" for k, v in values.items() if not math.isfinite(v)]
+    if bad:
+        raise ValueError(f"{what} not finite: " + ", ".join(bad))
+
+
+class Declarations:
+    """Registers a wrapper's variables on its slave and remembers units and structure."""
+
+    def __init__(self, slave):
+        self.slave = slave
+        self.units: dict[str, str] = {}
+        self.inputs: list[str] = []
+        self.parameters: list[str] = []
+        self.outputs: list[str] = []
+
+    def _register(self, cls, name, causality, variability, description, unit=None,
+                  getter=None, setter=None):
+        kwargs = {"causality": causality, "variability": variability,
+                  "description": description}
+        if getter is not None:
+            kwargs["getter"] = getter
+        if setter is not None:
+            kwargs["setter"] = setter
+        self.slave.register_variable(cls(name, **kwargs))
+        if unit is not None:
+            self.units[name] = unit
+        {Fmi2Causality.input: self.inputs, Fmi2Causality.parameter: self.parameters,
+         Fmi2Causality.output: self.outputs}[causality].append(name)
+
+    def parameter(self, name: str, description: str, unit: str | None = None,
+                  kind: str = "real") -> None:
+        cls = {"real": Real, "integer": Integer, "boolean": Boolean}[kind]
+        self._register(cls, name, Fmi2Causality.parameter, Fmi2Variability.fixed,
+                       description, unit if kind == "real" else None)
+
+    def real_input(self, name: str, description: str, unit: str) -> None:
+        self._register(Real, name, Fmi2Causality.input, Fmi2Variability.continuous,
+                       description, unit)
+
+    def boolean_input(self, name: str, description: str) -> None:
+        self._register(Boolean, name, Fmi2Causality.input, Fmi2Variability.discrete,
+                       description)
+
+    def real_output(self, name: str, description: str, unit: str, getter=None) -> None:
+        self._register(Real, name, Fmi2Causality.output, Fmi2Variability.continuous,
+                       description, unit, getter=getter)
+
+    def boolean_output(self, name: str, description: str, getter=None) -> None:
+        self._register(Boolean, name, Fmi2Causality.output, Fmi2Variability.discrete,
+                       description, getter=getter)
+
+    def integer_output(self, name: str, description: str, getter=None) -> None:
+        self._register(Integer, name, Fmi2Causality.output, Fmi2Variability.discrete,
+                       description, getter=getter)
+
+    def values(self, names: Iterable[str]) -> dict:
+        return {n: getattr(self.slave, n) for n in names}
+
+
+def log_error(slave, exc: BaseException) -> None:
+    """Log an error through the FMI logger (before the exception turns into a status).
+
+    pythonfmu 0.7.0 maps every Python exception to fmi2Fatal; the message logged here is
+    what tells the user which variable was wrong.
+    """
+    slave.log(f"{type(slave).__name__} instance '{slave.instance_name}': {exc}",
+              Fmi2Status.error)

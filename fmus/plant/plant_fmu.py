@@ -1,0 +1,209 @@
+"""FMI 2.0 co-simulation wrapper of the SV plant (declares variables, delegates to plant_core).
+
+Built by ``fmus/build.py`` (``mil build``) into ``plant.fmu``; inside the FMU this file is
+``mil_plant_fmu.py`` and imports the flat modules ``plant_core`` and ``mil_plant_fmi``
+(a copy of ``fmus/fmi_base.py``). Variables: docs/fmus.md.
+"""
+from __future__ import annotations
+
+import math
+
+import mil_plant_fmi as fmi_base
+import plant_core
+from pythonfmu import Fmi2Slave
+from pythonfmu.default_experiment import DefaultExperiment
+
+#: FMI parameter name -> (PlantParams field or initial state, unit, description)
+PARAMETERS = {
+    "x0_m": ("m", "initial position of the SV's centre along the direction of travel"),
+    "v0_mps": ("m/s", "initial speed of the SV (>= 0)"),
+    "a0_mps2": ("m/s2", "initial acceleration of the SV (actuator state)"),
+    "length_m": ("m", "length of the SV"),
+    "tau_s": ("s", "time constant of the first-order actuator lag (MathWorks ACC: 0.5 s)"),
+    "a_min_mps2": ("m/s2", "physical deceleration limit of the actuator (negative)"),
+    "a_max_mps2": ("m/s2", "physical acceleration limit of the actuator"),
+    "sensor_range_m": ("m", "range of the forward sensor; farther vehicles are not seen"),
+    "rolling_coeff": ("1", "rolling resistance coefficient (0 = off)"),
+    "grade_rad": ("rad", "road grade, positive uphill (0 = flat)"),
+    "drag_per_m": ("1/m", "aerodynamic drag 0.5*rho*cd*A/mass (0 = off)"),
+}
+VEHICLE_INPUTS = {
+    "x_m": ("m", "position of the centre of the {who} along the direction of travel"),
+    "v_mps": ("m/s", "speed of the {who}"),
+    "length_m": ("m", "length of the {who} (> 0)"),
+}
+WHO = {"leader": "replayed original leader of the SV", "pv": "replayed cutting-in vehicle (PV)"}
+SENSOR_OUTPUTS = ("gap_m", "v_rel_mps", "ttc_s", "thw_s", "has_target")
+VEHICLE_INPUT_NAMES = tuple(f"{w}_{n}" for w in WHO for n in (*VEHICLE_INPUTS, "in_lane"))
+
+
+class MilPlant(Fmi2Slave):
+    author = "mil"
+    description = ("Subject-vehicle longitudinal dynamics (first-order actuator lag, exact "
+                   "discretisation) with a forward sensor for the nearest in-lane vehicle")
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.default_experiment = DefaultExperiment(start_time=0.0, step_size=0.04)
+        defaults = plant_core.PlantParams()
+        self.x0_m, self.v0_mps, self.a0_mps2 = 0.0, 25.0, 0.0
+        for name in PARAMETERS:
+            if hasattr(defaults, name):
+                setattr(self, name, float(getattr(defaults, name)))
+        self.a_cmd_mps2 = 0.0
+        for who in WHO:
+            setattr(self, f"{who}_x_m", 1.0e4)
+            setattr(self, f"{who}_v_mps", 0.0)
+            setattr(self, f"{who}_length_m", 4.5)
+            setattr(self, f"{who}_in_lane", False)
+
+        d = self._decl = fmi_base.Declarations(self)
+        for name, (unit, text) in PARAMETERS.items():
+            d.parameter(name, text, unit)
+        d.real_input("a_cmd_mps2", "commanded acceleration (from the controller)", "m/s2")
+        for who, label in WHO.items():
+            for suffix, (unit, text) in VEHICLE_INPUTS.items():
+                d.real_input(f"{who}_{suffix}", text.format(who=label), unit)
+            d.boolean_input(f"{who}_in_lane", f"the {label} occupies the SV's lane")
+        out = self._output
+        d.real_output("x_m", "position of the SV's centre", "m", lambda: self._c().x_m)
+        d.real_output("v_mps", "speed of the SV (never negative)", "m/s",
+                      lambda: self._c().v_mps)
+        d.real_output("a_mps2", "acceleration of the SV", "m/s2", lambda: self._c().a_mps2)
+        d.real_output("gap_m", "bumper-to-bumper gap to the nearest in-lane vehicle ahead "
+                      "(sensor_range_m when there is none)", "m", lambda: out().gap_m)
+        d.real_output("v_rel_mps", "speed of that vehicle minus the SV's (positive: the gap "
+                      "opens; 0 when there is none)", "m/s", lambda: out().v_rel_mps)
+        d.real_output("ttc_s", "time to collision gap/closing speed; 1000 s when not "
+                      "closing or no target, 0 on contact", "s", lambda: out().ttc_s)
+        d.real_output("thw_s", "time headway gap/v_sv; 1000 s when the SV stands or there "
+                      "is no target, 0 on contact", "s", lambda: out().thw_s)
+        d.boolean_output("has_target", "an in-lane vehicle ahead is within sensor range",
+                         lambda: out().has_target)
+        d.boolean_output("collision", "an in-lane vehicle ahead overlaps or overlapped the "
+                         "SV (latched at each communication point)",
+                         lambda: self._c().collided or out().overlap)
+        d.real_output("pv_d_m", "bumper-to-bumper distance from the SV to the PV whatever "
+                      "its lane (the study's d; negative when the PV is behind)", "m",
+                      lambda: self._pv_d_m())
+
+        self._core: plant_core.Plant | None = None
+        self._core_params: tuple | None = None
+        self._sensed: plant_core.Sensed | None = None
+        self._initialized = False
+        self._ensure_core()
+
+    # -- model description ------------------------------------------------------------------
+    def to_xml(self, model_options=None):
+        root = super().to_xml(model_options or {})
+        feedthrough = {name: VEHICLE_INPUT_NAMES for name in (*SENSOR_OUTPUTS, "collision")}
+        feedthrough["pv_d_m"] = ("pv_x_m", "pv_length_m")
+        output_deps = {"x_m": (), "v_mps": (), "a_mps2": (), **feedthrough}
+        initial_deps = {
+            "x_m": ("x0_m",), "v_mps": ("v0_mps",), "a_mps2": ("a0_mps2",),
+            **{n: ("x0_m", "v0_mps", "length_m", "sensor_range_m", *VEHICLE_INPUT_NAMES)
+               for n in (*SENSOR_OUTPUTS, "collision")},
+            "pv_d_m": ("x0_m", "length_m", "pv_x_m", "pv_length_m"),
+        }
+        return fmi_base.complete_model_description(root, self._decl.units, output_deps,
+                                                   initial_deps)
+
+    # -- core ------------------------------------------------------------------------------
+    def _params(self) -> plant_core.PlantParams:
+        fields = plant_core.PlantParams.__dataclass_fields__
+        return plant_core.PlantParams(**{n: getattr(self, n) for n in PARAMETERS if n in fields})
+
+    def _ensure_core(self) -> None:
+        """(Re)build the core from the parameters while not yet initialised."""
+        if self._initialized:
+            return
+        key = tuple(getattr(self, n) for n in PARAMETERS)
+        if key != self._core_params:
+            self._core = plant_core.Plant(self._params(), self.x0_m, self.v0_mps, self.a0_mps2)
+            self._core_params = key
+            self._sensed = None
+
+    def _c(self) -> plant_core.Plant:
+        try:
+            self._ensure_core()
+        except ValueError as exc:
+            fmi_base.log_error(self, exc)
+            raise
+        return self._core
+
+    def _vehicles(self) -> tuple[plant_core.Vehicle, plant_core.Vehicle]:
+        return tuple(plant_core.Vehicle(getattr(self, f"{w}_x_m"), getattr(self, f"{w}_v_mps"),
+                                        getattr(self, f"{w}_length_m"),
+                                        bool(getattr(self, f"{w}_in_lane"))) for w in WHO)
+
+    def _output(self) -> plant_core.Sensed:
+        """Sensor reading for the current state and the current inputs (cached)."""
+        if self._sensed is None:
+            try:
+                self._ensure_core()
+                self._sensed = self._core.sense(*self._vehicles())
+            except ValueError as exc:
+                fmi_base.log_error(self, exc)
+                raise
+        return self._sensed
+
+    def _pv_d_m(self) -> float:
+        self._output()  # validates the inputs
+        return plant_core.bumper_distance_m(self._core.x_m, self._core.params.length_m,
+                                            self.pv_x_m, self.pv_length_m)
+
+    # -- FMI -------------------------------------------------------------------------------
+    def set_real(self, vrs, values):
+        bad = [(self.vars[vr].name, v) for vr, v in zip(vrs, values, strict=True)
+               if not math.isfinite(v)]
+        if bad:
+            exc = ValueError("input not finite: " + ", ".join(f"{n}={v!r}" for n, v in bad))
+            fmi_base.log_error(self, exc)
+            raise exc
+        super().set_real(vrs, values)
+        self._sensed = None
+
+    def set_boolean(self, vrs, values):
+        super().set_boolean(vrs, values)
+        self._sensed = None
+
+    def exit_initialization_mode(self):
+        try:
+            self._ensure_core()
+        except ValueError as exc:
+            fmi_base.log_error(self, exc)
+            raise
+        self._initialized = True
+
+    def do_step(self, current_time, step_size):
+        try:
+            self._core.step(self.a_cmd_mps2, step_size, *self._vehicles())
+        except ValueError as exc:
+            fmi_base.log_error(self, exc)
+            raise
+        self._sensed = None
+        return True
+
+    # -- FMU state (the whole state, not only the registered variables) ---------------------
+    def _get_fmu_state(self):
+        d = self._decl
+        return {"vars": d.values(d.parameters + d.inputs), "core": self._core.get_state(),
+                "initialized": self._initialized}
+
+    def _set_fmu_state(self, state):
+        for name, value in state["vars"].items():
+            setattr(self, name, value)
+        self._initialized = False
+        self._core_params = None
+        self._ensure_core()
+        self._core.set_state(state["core"])
+        self._initialized = bool(state["initialized"])
+        self._sensed = None
+
+    @staticmethod
+    def _fmu_state_to_bytes(state) -> bytes:
+        return fmi_base.encode_state(state)
+
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes):
+        return fmi_base.decode_state(state)
