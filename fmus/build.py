@@ -103,8 +103,8 @@ def _check_inputs(spec: FmuSpec) -> None:
         if missing:
             raise FileNotFoundError(
                 f"FMU {spec.name!r}: resource file(s) {', '.join(missing)} missing in {folder} "
-                "(export trained weights with `mil train`, or pass predictor_resources=DIR "
-                "with a weights.npz + meta.json)")
+                "(export trained weights with `mil train`, or point predictor_resources (`mil build --predictor-resources`) "
+                "at a folder with weights.npz + meta.json)")
 
 
 def build_fmu(spec: FmuSpec, out_dir: str | Path, force: bool = False) -> BuildResult:
