@@ -248,14 +248,23 @@ def split_events(dataset: Dataset, by: str = "event", seed: int = SPLIT_SEED,
                  fractions=tuple(fractions))
 
 
-def fit_norm(train: list[EventSequence]) -> dict:
-    """Feature mean/std and target mean/std from the training events only."""
+def fit_norm(train: list[EventSequence], residual: bool = False) -> dict:
+    """Feature mean/std and target mean/std from the training events only.
+
+    ``residual``: the model predicts a(t+h) − a(t) (the change from the current
+    acceleration, so persistence is its zero output); the target statistics are then those
+    of the changes over all valid (frame, horizon) pairs.
+    """
     feats = np.concatenate([s.features for s in train])
-    a = np.concatenate([s.raw["a_sv_mps2"] for s in train])
+    if residual:
+        a = np.concatenate([(s.targets - s.raw["a_sv_mps2"][:, None])[s.mask] for s in train])
+    else:
+        a = np.concatenate([s.raw["a_sv_mps2"] for s in train])
     std = feats.std(axis=0)
     std = np.where(std > 1e-6, std, 1.0)  # a constant feature: leave it unscaled
     return {"mean": feats.mean(axis=0).tolist(), "std": std.tolist(),
-            "target_mean": float(a.mean()), "target_std": float(max(a.std(), 1e-6))}
+            "target_mean": float(a.mean()), "target_std": float(max(a.std(), 1e-6)),
+            "residual": bool(residual)}
 
 
 def to_arrays(seqs: list[EventSequence], norm: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -271,6 +280,8 @@ def to_arrays(seqs: list[EventSequence], norm: dict) -> tuple[np.ndarray, np.nda
         x[i, :n] = (s.features - mean) / std
         # Padding repeats the last frame so the (unused) padded steps stay in range.
         x[i, n:] = x[i, n - 1]
-        y[i, :n] = np.where(s.mask, (s.targets - norm["target_mean"]) / norm["target_std"], 0)
+        base = s.raw["a_sv_mps2"][:, None] if norm.get("residual") else 0.0
+        y[i, :n] = np.where(s.mask, (s.targets - base - norm["target_mean"]) /
+                            norm["target_std"], 0)
         m[i, :n] = s.mask
     return x, y, m

@@ -40,6 +40,7 @@ class TrainConfig:
     crop_frames: int | None = None  # max random start offset; None: a third of the sequence
     weight_decay: float = 0.0
     max_minutes: float | None = None  # wall-clock cap (recorded as stop reason)
+    residual: bool = False  # predict the change from the current acceleration
     model_args: dict = field(default_factory=dict)
 
 
@@ -106,7 +107,7 @@ def train_model(dataset: Dataset, split: Split, config: TrainConfig,
 
     train_seqs: list[EventSequence] = dataset.subset(split.train)
     val_seqs = dataset.subset(split.val)
-    norm = fit_norm(train_seqs)
+    norm = fit_norm(train_seqs, residual=config.residual)
     x_tr, y_tr, m_tr = to_arrays(train_seqs, norm)
     x_va, y_va, m_va = to_arrays(val_seqs, norm)
     lengths = np.array([s.length for s in train_seqs])
@@ -264,4 +265,6 @@ def predict(model: torch.nn.Module, ckpt: dict, seqs: list[EventSequence],
     with torch.no_grad():
         out = model(torch.from_numpy(x).to(device)).cpu().numpy().astype(np.float64)
     out = out * norm["target_std"] + norm["target_mean"]
+    if norm.get("residual"):
+        return [out[i, :s.length] + s.raw["a_sv_mps2"][:, None] for i, s in enumerate(seqs)]
     return [out[i, :s.length] for i, s in enumerate(seqs)]

@@ -288,6 +288,8 @@ class LstmPredictor:
         self._b = [w[f"lstm{i}.bias"] * scale for i in range(self.lstm_layers)]
         if self.head_units:
             self._w_mid, self._b_mid = w["head_mid.weight"], w["head_mid.bias"]
+        # norm.residual: the network predicts a(t+h) − a(t); the current a is added back.
+        self.residual = bool(norm.get("residual", False))
         t_mean, t_std = float(norm["target_mean"]), float(norm["target_std"])
         self._w_out = w["head.weight"] * t_std
         self._b_out = w["head.bias"] * t_std + t_mean
@@ -358,7 +360,8 @@ class LstmPredictor:
             self._c[i] = c
             self._h[i] = z = 0.5 * (1.0 + t[3 * n:]) * np.tanh(c)
         self.steps += 1
-        return self._head(z)
+        y = self._head(z)
+        return y + float(raw["a_sv_mps2"]) if self.residual else y
 
     def _head(self, z: np.ndarray) -> np.ndarray:
         if self.head_units:
@@ -404,4 +407,13 @@ class LstmPredictor:
                 out[:, t_idx] = h
             z_all = out
         y = self._head(z_all)
+        if self.residual:
+            if isinstance(x, dict):
+                a_now = np.asarray(x["a_sv_mps2"], dtype=np.float64).reshape(n_seq, n_t)
+            elif "a_sv_mps2" in self.features:
+                a_now = feats[..., self.features.index("a_sv_mps2")]
+            else:
+                raise ValueError("a residual model needs the raw input a_sv_mps2: pass a "
+                                 "dict of raw inputs")
+            y = y + a_now[..., None]
         return y[0] if single else y

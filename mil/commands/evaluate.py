@@ -1,6 +1,8 @@
 """`mil evaluate`: LSTM vs ANN vs MPC vs baselines on held-out events, over seeds."""
 from __future__ import annotations
 
+import argparse
+
 HELP = "compare the predictors on held-out events (metrics.json + HTML report)"
 
 
@@ -25,6 +27,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--checkpoints", default=None, metavar="DIR",
                         help="reuse <model>_seed<N>.pt from here instead of training")
+    parser.add_argument("--residual", action=argparse.BooleanOptionalAction, default=False,
+                        help="predict the change from the current acceleration "
+                             "(default: %(default)s)")
     parser.add_argument("--no-progress", action="store_true")
 
 
@@ -46,7 +51,7 @@ def run(args) -> int:
         features=args.features, split_by=args.split,
         train=TrainConfig(lr=args.lr, batch_size=args.batch_size, max_epochs=args.max_epochs,
                           patience=args.patience, device=args.device, threads=args.threads,
-                          max_minutes=args.max_minutes),
+                          max_minutes=args.max_minutes, residual=args.residual),
         checkpoints_dir=Path(args.checkpoints) if args.checkpoints else None,
         progress=not args.no_progress)
     metrics = run_evaluation(cfg)

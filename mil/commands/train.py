@@ -1,6 +1,8 @@
 """`mil train`: train one predictor (default: the LSTM) and export it for the predictor FMU."""
 from __future__ import annotations
 
+import argparse
+
 HELP = "train the LSTM (or ANN) predictor on the extraction output and export numpy weights"
 
 
@@ -25,6 +27,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--export", default=None, metavar="DIR",
                         help="also write weights.npz + meta.json here (LSTM only), e.g. "
                              "fmus/predictor/resources")
+    parser.add_argument("--residual", action=argparse.BooleanOptionalAction, default=False,
+                        help="predict the change from the current acceleration "
+                             "(default: %(default)s)")
     parser.add_argument("--no-progress", action="store_true")
 
 
@@ -45,7 +50,8 @@ def run(args) -> int:
     split = split_events(ds, by=args.split)
     cfg = TrainConfig(model=args.model, lr=args.lr, batch_size=args.batch_size,
                       max_epochs=args.max_epochs, patience=args.patience, seed=args.seed,
-                      device=args.device, threads=args.threads, max_minutes=args.max_minutes)
+                      device=args.device, threads=args.threads, max_minutes=args.max_minutes,
+                      residual=args.residual)
     res = train_model(ds, split, cfg, progress=not args.no_progress)
     out = Path(args.out)
     ckpt_path = save_checkpoint(res.checkpoint, out / f"{args.model}_seed{args.seed}.pt")

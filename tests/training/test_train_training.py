@@ -120,3 +120,19 @@ def test_cli_train_and_evaluate(toy_dir, tmp_path, capsys):
     assert rc == 2
     assert "feature set mismatch" in capsys.readouterr().err
     assert main(["evaluate", "--data", str(toy_dir), "--model", "gpt"]) == 2
+
+
+def test_residual_model_parity(toy_dataset, tmp_path):
+    """A model that predicts the change from the current acceleration: same parity."""
+    split = split_events(toy_dataset)
+    res = train_model(toy_dataset, split, TrainConfig(lr=1e-3, max_epochs=2, residual=True,
+                                                      model_args={"hidden": 48}),
+                      progress=False)
+    core = export_lstm(res.model, res.checkpoint, tmp_path)
+    assert core.residual
+    s = toy_dataset.subset(split.test)[0]
+    ref = predict(res.model, res.checkpoint, [s])[0]
+    stream = np.array([core.step({k: float(v[t]) for k, v in s.raw.items()})
+                       for t in range(s.length)])
+    assert np.max(np.abs(stream - ref)) < 1e-5
+    assert np.max(np.abs(core.predict_sequence(s.features) - ref)) < 1e-5
