@@ -722,7 +722,7 @@ def _to_highd(df: pd.DataFrame, fields: dict[str, str], int_columns: frozenset[s
         elif camel in keep_text:
             out[camel] = values.to_numpy()
         else:
-            out[camel] = np.round(values.to_numpy(dtype=float), _DECIMALS)
+            out[camel] = np.round(values.to_numpy(dtype=float), _DECIMALS) + 0.0  # no -0.0
     return pd.DataFrame(out)
 
 

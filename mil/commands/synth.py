@@ -1,14 +1,44 @@
-"""`mil synth` (placeholder until implemented)."""
+"""`mil synth`: write synthetic highD-format recordings and the cut-ins injected into them."""
 from __future__ import annotations
 
-HELP = "synth (not implemented yet)"
+import argparse
+
+HELP = "write synthetic highD-format recordings (+ injected_cutins.csv ground truth)"
 
 
-def add_arguments(parser):
-    pass
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    parser.add_argument("--recordings", type=int, default=1, metavar="N",
+                        help="number of recordings (default 1)")
+    parser.add_argument("--duration-s", type=float, default=900.0, metavar="S",
+                        help="recorded seconds per recording (default 900, highD ~1000)")
+    parser.add_argument("--seed", type=int, default=0, metavar="K",
+                        help="random seed; recording i uses (seed, i) (default 0)")
+    parser.add_argument("--lanes", type=int, default=3, metavar="2|3",
+                        help="lanes per direction: 2 (2+2) or 3 (3+3) (default 3)")
+    parser.add_argument("--cutin-rate", type=float, default=120.0, metavar="PER_HOUR",
+                        help="injected aggressive cut-ins per hour and recording (default 120)")
+    parser.add_argument("--density", default="medium", metavar="light|medium|dense",
+                        help="traffic preset: 800 / 1500 / 2100 vehicles per hour and "
+                             "direction; dense gives ~350,000 rows in 900 s (default medium)")
+    parser.add_argument("--flow-vph", type=float, default=None, metavar="VEH_PER_H",
+                        help="vehicles per hour and direction (overrides --density)")
+    parser.add_argument("--truck-share", type=float, default=None, metavar="SHARE",
+                        help="share of trucks (default: drawn per recording in 0.15-0.25)")
+    parser.add_argument("--first-id", type=int, default=1, metavar="ID",
+                        help="id of the first recording (default 1)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
-def run(args) -> int:
-    from mil.errors import MilError
+def run(args: argparse.Namespace) -> int:
+    from mil.synth import SynthConfig, synthesize
 
-    raise MilError("mil synth is not implemented yet")
+    config = SynthConfig(recordings=args.recordings, duration_s=args.duration_s, seed=args.seed,
+                         lanes=args.lanes, cutin_rate_per_h=args.cutin_rate,
+                         density=args.density, flow_veh_per_h=args.flow_vph,
+                         truck_share=args.truck_share, first_id=args.first_id)
+    summary = synthesize(args.out, config, progress=not args.no_progress)
+    rows = sum(s["rows"] for s in summary["stats"].values())
+    print(f"wrote {len(summary['recording_ids'])} recording(s), {rows} track rows, "
+          f"{summary['n_cutins']} injected cut-ins to {summary['out_dir']}")
+    return 0
