@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fmus.plant.plant_core import TIME_SENTINEL_S
+
 PASS, FAIL, ERROR = "PASS", "FAIL", "ERROR"
 
 #: Canonical signal names a trace may carry (all numpy arrays over the run's time grid).
@@ -147,10 +149,17 @@ class Criterion:
 
 
 def _targeted(trace: Trace, name: str, start: int = 0) -> np.ndarray:
-    """Values of a signal while a vehicle is ahead in lane (from sample ``start`` on)."""
+    """Values of a signal while a vehicle is ahead in lane (from sample ``start`` on).
+
+    TTC and THW at or above the plant's "undefined" sentinel (not closing in, standing
+    still) count as +inf.
+    """
     x = trace.get(name)[start:]
     has = trace.get("has_target")[start:] > 0.5
-    return x[has]
+    x = x[has]
+    if name in ("ttc_s", "thw_s"):
+        x = np.where(x >= TIME_SENTINEL_S, math.inf, x)
+    return x
 
 
 def _collisions(trace: Trace, _opts: dict) -> tuple[float, str]:
@@ -172,8 +181,7 @@ def _min_gap(trace: Trace, _opts: dict) -> tuple[float, str]:
 
 def _min_ttc(trace: Trace, _opts: dict) -> tuple[float, str]:
     ttc = _targeted(trace, "ttc_s")
-    ttc = ttc[ttc > 0]  # non-positive = undefined (not closing) in some conventions
-    return (float(ttc.min()), "") if ttc.size else (math.inf, "never closing in")
+    return (float(ttc.min()), "") if ttc.size else (math.inf, "no vehicle ahead")
 
 
 def _min_thw(trace: Trace, _opts: dict) -> tuple[float, str]:
@@ -283,7 +291,7 @@ CRITERIA: dict[str, Criterion] = {
         Criterion("human_rmse_mps2", "m/s²", "<=", 1.0,
                   "RMSE of the SV acceleration vs the recorded human, lane change to end",
                   _human_rmse),
-        R157Criterion("un_r157_avoidable", "s", "no collision or margin ≤ 0", 0.0,
+        R157Criterion("un_r157_avoidable", "s", "no collision unless margin ≤", 0.0,
                       "UN R157 cut-in: when TTC at the lane change exceeds "
                       "v_rel/(2·6 m/s²) + 0.35 s the collision must be avoided; value = TTC "
                       "minus that bound", _collisions),

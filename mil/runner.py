@@ -131,8 +131,7 @@ def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict:
         verdicts = [v.to_dict() for v in evaluate(trace, sc.criteria)]
         statuses = {v["status"] for v in verdicts}
         status = ERROR if ERROR in statuses else FAIL if FAIL in statuses else PASS
-        message = "; ".join(f"{v['name']}: {v['message'] or v['status']}"
-                            for v in verdicts if v["status"] != PASS)
+        message = "; ".join(_verdict_text(v) for v in verdicts if v["status"] != PASS)
     else:
         verdicts = [_error_verdict(n, f"not judged: {res.message}") for n in sc.criteria]
         status, message = ERROR, res.message
@@ -150,6 +149,17 @@ def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict:
         "steps": res.steps,
         "simulated_s": res.steps * float(sc.step_size_s),
     }
+
+
+def _verdict_text(v: dict) -> str:
+    """One line for a verdict that did not pass: name, value, requirement, note."""
+    if v["status"] == ERROR:
+        return f"{v['name']}: {v['message']}"
+    value, thr = v["value"], v["threshold"]
+    value = f"{value:.3g}" if isinstance(value, float) else str(value)
+    thr = f"{thr:.3g}" if isinstance(thr, float) else str(thr)
+    text = f"{v['name']} = {value} {v['unit']} (required {v['comparison']} {thr})"
+    return text + (f" – {v['message']}" if v["message"] else "")
 
 
 def _error_verdict(name: str, message: str) -> dict:
@@ -172,12 +182,15 @@ def _series_for_plot(signals: Mapping[str, np.ndarray]) -> dict[str, list]:
     from fmus.plant.plant_core import TIME_SENTINEL_S
 
     out: dict[str, list] = {}
+    has = signals.get("has_target")
     for name in PLOT_SIGNALS:
         if name not in signals:
             continue
         x = np.asarray(signals[name], dtype=float)
         if name in ("ttc_s", "thw_s"):  # the plant's "undefined" sentinel → no point
             x = np.where(x >= TIME_SENTINEL_S, np.nan, x)
+        if name in ("gap_m", "ttc_s", "thw_s") and has is not None and len(has) == len(x):
+            x = np.where(np.asarray(has) > 0.5, x, np.nan)  # no vehicle ahead: no value
         out[name] = [None if not math.isfinite(v) else round(float(v), 4) for v in x]
     return out
 

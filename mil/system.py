@@ -553,33 +553,31 @@ def _literal_type_problem(value: object, fmi_type: str) -> str | None:
 
 
 def step_order(system: System, interfaces: Mapping[str, FmuInterface]) -> list[str]:
-    """Order in which the master steps the FMUs within one communication step.
+    """Order in which the master exchanges values at a communication point.
 
-    An FMU must step after every FMU whose output it reads *if* that output depends on the
-    source's inputs fed by other FMUs (per the ModelStructure ``dependencies``; undeclared
-    means "depends on every input", the FMI default). Outputs that depend on no FMU-fed
-    input (a plant's states) are known at the communication point before the source steps,
-    so they impose no order. What remains is sorted topologically (ties: declaration
-    order); an algebraic loop is broken Gauss–Seidel style at the FMU declared first in the
-    loop, which then reads its loop inputs from the previous communication step.
+    At each communication point the master sets an FMU's inputs and then reads its outputs;
+    an output with *direct feedthrough* (its ModelStructure ``dependencies`` name the input;
+    undeclared means every input, the FMI default) is only right once the FMU feeding that
+    input has been read. So FMU B comes after FMU A when an output of A feeds an input of B
+    that some output of B depends on directly. Outputs computed in ``doStep`` only (empty
+    dependencies, e.g. the controller's command) impose no order. The order is topological
+    (ties: declaration order); an algebraic loop is broken at the FMU declared first in it,
+    which then reads its loop inputs as they were at the previous communication point
+    (Gauss–Seidel style).
     """
     if system.order:
         return list(system.order)
     insts = list(system.fmus)
-    fed_by_fmu: dict[str, set[str]] = {i: set() for i in insts}
-    for c in system.connections:
-        fed_by_fmu[c.dst_fmu].add(c.dst_var)
     edges: dict[str, set[str]] = {i: set() for i in insts}  # src -> {dst}
     for c in system.connections:
-        deps = interfaces[system.fmus[c.src_fmu].fmu].output_dependencies.get(c.src_var)
-        depends = bool(fed_by_fmu[c.src_fmu]) if deps is None else bool(
-            set(deps) & fed_by_fmu[c.src_fmu])
-        if depends and c.src_fmu != c.dst_fmu:
+        deps = interfaces[system.fmus[c.dst_fmu].fmu].output_dependencies
+        feeds_through = any(d is None or c.dst_var in d for d in deps.values())
+        if feeds_through and c.src_fmu != c.dst_fmu:
             edges[c.src_fmu].add(c.dst_fmu)
     indeg = {i: 0 for i in insts}
-    for s in insts:
-        for d in edges[s]:
-            indeg[d] += 1
+    for src in insts:
+        for dst in edges[src]:
+            indeg[dst] += 1
     order: list[str] = []
     remaining = list(insts)
     while remaining:
@@ -587,6 +585,8 @@ def step_order(system: System, interfaces: Mapping[str, FmuInterface]) -> list[s
         pick = ready[0] if ready else remaining[0]  # loop: break at the first declared
         order.append(pick)
         remaining.remove(pick)
-        for d in edges[pick]:
-            indeg[d] -= 1
+        for dst in edges[pick]:
+            indeg[dst] -= 1
+        if not ready:  # its loop inputs come from the previous communication point
+            indeg[pick] = 0
     return order

@@ -1,0 +1,32 @@
+schema: mil.system/1
+name: lstm
+description: >-
+  LSTM-based ACC as in the study: the predictor's next-frame acceleration (a_pred_next,
+  0.04 s ahead) is applied directly as the plant's command, no MPC.
+fmus:
+  plant:
+    fmu: plant
+    parameters:
+      x0_m: scenario.sv.x0_m
+      v0_mps: scenario.sv.v0_mps
+      a0_mps2: scenario.sv.a0_mps2
+      length_m: scenario.sv.length_m
+  predictor:
+    fmu: predictor
+connections:
+  - {from: plant.x_m, to: predictor.x_sv_m}
+  - {from: plant.v_mps, to: predictor.v_sv_mps}
+  - {from: plant.a_mps2, to: predictor.a_sv_mps2}
+  - {from: plant.pv_d_m, to: predictor.d_m}
+  - {from: predictor.a_pred_next, to: plant.a_cmd_mps2}
+inputs:
+  - {from: scenario.pv_x_m, to: [plant.pv_x_m, predictor.x_pv_m]}
+  - {from: scenario.pv_v_mps, to: [plant.pv_v_mps, predictor.v_pv_mps]}
+  - {from: scenario.pv_in_lane, to: plant.pv_in_lane}
+  - {from: scenario.vehicles.pv.length_m, to: plant.pv_length_m}
+  - {from: scenario.leader_x_m, to: plant.leader_x_m}
+  - {from: scenario.leader_v_mps, to: plant.leader_v_mps}
+  - {from: scenario.leader_in_lane, to: plant.leader_in_lane}
+  - {from: scenario.vehicles.leader.length_m, to: plant.leader_length_m, default: 4.5}
+signals:
+  a_pred_mps2: predictor.a_pred_next
