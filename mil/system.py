@@ -345,7 +345,7 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
     for b in inputs:
         if b.dst_fmu not in fmus:
             bad(f"{b.field}.to", f"unknown FMU instance {b.dst_fmu!r}", f"one of {sorted(fmus)}")
-    for key, src in signals.items():
+    for key, src in list(signals.items()):
         inst = src.split(".", 1)[0]
         if inst != "scenario" and inst not in fmus:
             if key in DEFAULT_SIGNALS and key not in raw_signals:

@@ -1,0 +1,3 @@
+schema: mil.system/1
+name: broken
+connections: []

@@ -1,0 +1,4 @@
+schema: mil.system/1
+name: broken
+fmus: {plant: {fmu: plant}
+connections: [
