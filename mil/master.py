@@ -112,17 +112,53 @@ def load_fmu(name: str, path: str | Path) -> _LoadedFmu:
     return _LOADED[key]
 
 
-class _Slave:
-    """An fmpy FMU2Slave whose library stays loaded; instantiated afresh for every run."""
+_LOG_SINKS: dict[str, list[tuple[int, str]]] = {}  # instance name -> its messages
+_CALLBACKS = None
 
-    def __init__(self, loaded: _LoadedFmu, instance: str):
+
+def _log_message(_env, name, status, _category, message) -> None:
+    instance = name.decode("utf-8", "replace") if name else ""
+    text = message.decode("utf-8", "replace") if message else ""
+    _LOG_SINKS.setdefault(instance, []).append((int(status), text))
+
+
+def _shared_callbacks():
+    """One FMI callbacks struct per process, its logger dispatching by instance name.
+
+    fmpy's native logger proxy (it formats the variadic message) forwards to the Python
+    function registered last, whatever the struct: so every instance gets the same one
+    and the messages are told apart by the instance name FMI passes along.
+    """
+    global _CALLBACKS
+    if _CALLBACKS is None:
         from fmpy import calloc, free
         from fmpy.fmi2 import (
-            FMU2Slave,
             fmi2CallbackAllocateMemoryTYPE,
             fmi2CallbackFreeMemoryTYPE,
             fmi2CallbackFunctions,
             fmi2CallbackLoggerTYPE,
+        )
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(_log_message)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(ctypes.byref(cb))
+        except Exception:  # noqa: BLE001 - without the proxy the raw format string arrives
+            pass
+        _CALLBACKS = cb
+    return _CALLBACKS
+
+
+class _Slave:
+    """An fmpy FMU2Slave whose library stays loaded; instantiated afresh for every run."""
+
+    def __init__(self, loaded: _LoadedFmu, instance: str):
+        from fmpy.fmi2 import (
+            FMU2Slave,
         )
 
         self.instance = instance
@@ -133,26 +169,13 @@ class _Slave:
             instanceName=instance,
         )
         self.messages: list[tuple[int, str]] = []
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(self._on_log)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:  # fmpy's native proxy formats the variadic message before calling us
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(ctypes.byref(cb))
-        except Exception:  # noqa: BLE001 - without the proxy the raw format string arrives
-            pass
-        self.callbacks = cb
+        self.callbacks = _shared_callbacks()
         self.instantiated = False
-
-    def _on_log(self, _env, _name, status, _category, message) -> None:
-        text = message.decode("utf-8", "replace") if message else ""
-        self.messages.append((int(status), text))
 
     def instantiate(self) -> None:
         self.messages.clear()
-        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=False)
+        _LOG_SINKS[self.instance] = self.messages  # one run at a time per process
+        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=True)
         self.instantiated = True
 
     def release(self) -> str | None:
@@ -172,8 +195,10 @@ class _Slave:
         return problem
 
     def last_error(self) -> str:
-        errs = [m for s, m in self.messages if s >= 3] or [m for _, m in self.messages]
-        return errs[-1].strip() if errs else ""
+        """The FMU's own error message (pythonfmu adds a generic "Fatal py exception")."""
+        errs = [m.strip() for s, m in self.messages if s >= 3]
+        own = [m for m in errs if not m.startswith("Fatal py exception")]
+        return (own or errs or [""])[0]
 
 
 # --- binding a system to a scenario -----------------------------------------------------
@@ -540,8 +565,7 @@ class _NanOutput(Exception):
 
 
 def _describe(exc: Exception) -> str:
-    text = str(exc).strip() or type(exc).__name__
-    return text
+    return (str(exc).strip() or type(exc).__name__).rstrip(".")
 
 
 def scenario_hash(scenario) -> str:

@@ -519,10 +519,14 @@ def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list
                 feed(inst, pname, f"fmus.{inst}.parameters.{pname}")
 
     for inst in iface:
-        for v in iface[inst].variables.values():
-            if v.causality == "input" and (inst, v.name) not in fed:
-                bad(f"fmus.{inst}", f"input {inst}.{v.name} is not connected",
-                    "a connection, an inputs entry or a constant under parameters")
+        loose = [v.name for v in iface[inst].variables.values()
+                 if v.causality == "input" and (inst, v.name) not in fed]
+        if loose:
+            shown = ", ".join(f"{inst}.{n}" for n in loose[:6])
+            more = f" and {len(loose) - 6} more" if len(loose) > 6 else ""
+            bad(f"fmus.{inst}", f"input{'s' if len(loose) > 1 else ''} {shown}{more} "
+                f"{'are' if len(loose) > 1 else 'is'} not connected",
+                "a connection, an inputs entry or a constant under parameters")
 
     for key, src in system.signals.items():
         inst, name = src.split(".", 1)
