@@ -12,6 +12,7 @@ different places.
 """
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Iterable, Mapping
@@ -151,21 +152,38 @@ def encode_state(state: dict) -> bytes:
 
 
 def decode_state(data: bytes) -> dict:
-    """Inverse of :func:`encode_state`; raises ValueError on bytes that are not a state."""
+    """Inverse of :func:`encode_state`.
+
+    Never raises: pythonfmu calls it on the class, where an exception could not be
+    balanced (see :func:`log_error`); bytes that are not a state decode to a marker that
+    :func:`check_state` rejects when the state is set on an instance.
+    """
     try:
         state = _from_jsonable(json.loads(bytes(data).decode("utf-8")))
-    except (UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError) as exc:
-        raise ValueError(f"not a serialised FMU state: {exc}") from None
+    except Exception as exc:  # noqa: BLE001 - reported by check_state
+        return {INVALID_STATE: f"not a serialised FMU state: {exc}"}
     if not isinstance(state, dict):
-        raise ValueError("not a serialised FMU state: expected an object")
+        return {INVALID_STATE: "not a serialised FMU state: expected an object"}
     return state
 
 
-def check_finite(values: Mapping[str, float], what: str) -> None:
-    """Raise ValueError naming every value that is NaN or infinite."""
-    bad = [f"{k}={v!r}" for k, v in values.items() if not math.isfinite(v)]
+INVALID_STATE = "__invalid_state__"
+
+
+def check_state(state) -> None:
+    """Raise ValueError if ``state`` is not one of this FMU's states."""
+    if not isinstance(state, dict):
+        raise ValueError("FMU state is not a dict")
+    if INVALID_STATE in state:
+        raise ValueError(state[INVALID_STATE])
+
+
+def check_finite_reals(slave, vrs, values) -> None:
+    """Raise ValueError naming every value about to be set that is NaN or infinite."""
+    bad = [f"{slave.vars[vr].name}={v!r}" for vr, v in zip(vrs, values, strict=True)
+           if not math.isfinite(v)]
     if bad:
-        raise ValueError(f"{what} not finite: " + ", ".join(bad))
+        raise ValueError("input not finite: " + ", ".join(bad))
 
 
 class Declarations:
@@ -222,11 +240,48 @@ class Declarations:
         return {n: getattr(self.slave, n) for n in names}
 
 
-def log_error(slave, exc: BaseException) -> None:
-    """Log an error through the FMI logger (before the exception turns into a status).
+def fmi_entry(method):
+    """Decorate every method pythonfmu calls from C: any exception is logged (naming the
+    instance) and its references balanced (see :func:`log_error`) before it propagates."""
 
-    pythonfmu 0.7.0 maps every Python exception to fmi2Fatal; the message logged here is
-    what tells the user which variable was wrong.
+    @functools.wraps(method)
+    def entry(self, *args):
+        try:
+            return method(self, *args)
+        except Exception as exc:
+            log_error(self, exc)
+            raise
+
+    return entry
+
+
+def log_error(slave, exc: BaseException) -> None:
+    """Log an error through the FMI logger and prepare the slave for the raise that follows.
+
+    pythonfmu 0.7.0 turns a Python exception in any FMI call into fmi2Fatal; the message
+    logged here (status fmi2Error) is what tells the user which variable was wrong.
+
+    Its C++ side (``PySlaveInstance::handle_py_exception``) then calls ``cleanPyObject()``,
+    which releases its references to the slave class, the slave instance and its log queue
+    without forgetting them, and ``fmi2FreeInstance`` releases them a second time: each
+    error would steal one reference of each object, and after a few errors the interpreter
+    frees the class or the instance while they are still in use (a segmentation fault
+    that hits a later, unrelated instance). Taking one extra reference of each right
+    before raising balances the count exactly, so a failed instance can be freed and other
+    instances go on. Only for errors in calls on an existing instance: when ``__init__``
+    raises, pythonfmu releases the class once and never runs the destructor.
     """
-    slave.log(f"{type(slave).__name__} instance '{slave.instance_name}': {exc}",
+    what = str(exc) if isinstance(exc, ValueError) else f"{type(exc).__name__}: {exc}"
+    slave.log(f"{type(slave).__name__} instance '{slave.instance_name}': {what}",
               Fmi2Status.error)
+    _balance_pythonfmu_references(slave)
+
+
+def _balance_pythonfmu_references(slave) -> None:
+    import ctypes
+
+    incref = ctypes.pythonapi.Py_IncRef
+    incref.argtypes = [ctypes.py_object]
+    incref.restype = None
+    for obj in (type(slave), slave, slave.log_queue):
+        incref(obj)

@@ -67,7 +67,7 @@ class MpcParams:
     w_speed: float = 0.5  # [s^2/m^2] speed error without a target
     w_accel: float = 0.5  # [s^4/m^2] command
     w_jerk: float = 5.0  # [s^4/m^2] change of command per MPC step
-    w_ref: float = 2.0  # [s^4/m^2] tracking of the reference acceleration (use_ref)
+    w_ref: float = 10.0  # [s^4/m^2] tracking of the reference acceleration (use_ref)
     w_slack_safety: float = 100.0  # [1/m] L1 penalty of the safety slack (exact penalty)
     w_slack_speed: float = 10.0  # [s/m] L1 penalty of the set-speed slack
     max_iter: int = 4000  # OSQP iteration limit

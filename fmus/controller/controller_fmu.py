@@ -8,8 +8,6 @@ Built by ``fmus/build.py`` into ``controller.fmu``; inside the FMU this file is
 """
 from __future__ import annotations
 
-import math
-
 import controller_core
 import mil_controller_fmi as fmi_base
 import numpy as np
@@ -129,35 +127,45 @@ class MilController(Fmi2Slave):
             return ref
         return np.interp(self._ref_grid, REF_TIMES_S, ref)
 
-    # -- FMI -------------------------------------------------------------------------------
+    # -- FMI (every method C calls is an fmi_entry: errors are logged, then fmi2Fatal) ----
+    @fmi_base.fmi_entry
     def set_real(self, vrs, values):
-        bad = [(self.vars[vr].name, v) for vr, v in zip(vrs, values, strict=True)
-               if not math.isfinite(v)]
-        if bad:
-            exc = ValueError("input not finite: " + ", ".join(f"{n}={v!r}" for n, v in bad))
-            fmi_base.log_error(self, exc)
-            raise exc
+        fmi_base.check_finite_reals(self, vrs, values)
         super().set_real(vrs, values)
 
+    @fmi_base.fmi_entry
+    def set_boolean(self, vrs, values):
+        super().set_boolean(vrs, values)
+
+    @fmi_base.fmi_entry
+    def set_integer(self, vrs, values):
+        super().set_integer(vrs, values)
+
+    @fmi_base.fmi_entry
+    def get_real(self, vrs):
+        return super().get_real(vrs)
+
+    @fmi_base.fmi_entry
+    def get_boolean(self, vrs):
+        return super().get_boolean(vrs)
+
+    @fmi_base.fmi_entry
+    def get_integer(self, vrs):
+        return super().get_integer(vrs)
+
+    @fmi_base.fmi_entry
     def exit_initialization_mode(self):
-        try:
-            self._ensure_core()
-        except ValueError as exc:
-            fmi_base.log_error(self, exc)
-            raise
+        self._ensure_core()
         self._initialized = True
 
+    @fmi_base.fmi_entry
     def do_step(self, current_time, step_size):
-        try:
-            self._ensure_core()
-            if self.v_mps < 0.0:
-                raise ValueError(f"input v_mps={self.v_mps!r} must be >= 0")
-            ref = self._reference() if self.use_ref else None
-            result = self._core.step(self.gap_m, self.v_rel_mps, self.v_mps, self.a_mps2,
-                                     bool(self.has_target), ref, step_size)
-        except ValueError as exc:
-            fmi_base.log_error(self, exc)
-            raise
+        self._ensure_core()
+        if self.v_mps < 0.0:
+            raise ValueError(f"input v_mps={self.v_mps!r} must be >= 0")
+        ref = self._reference() if self.use_ref else None
+        result = self._core.step(self.gap_m, self.v_rel_mps, self.v_mps, self.a_mps2,
+                                 bool(self.has_target), ref, step_size)
         self.a_cmd_mps2 = result.a_cmd_mps2
         self.solver_status = int(result.status)
         self.solve_time_s = result.solve_time_s
@@ -168,13 +176,16 @@ class MilController(Fmi2Slave):
         return True
 
     # -- FMU state --------------------------------------------------------------------------
+    @fmi_base.fmi_entry
     def _get_fmu_state(self):
         d = self._decl
         self._ensure_core()
         return {"vars": d.values(d.parameters + d.inputs + d.outputs),
                 "core": self._core.get_state(), "initialized": self._initialized}
 
+    @fmi_base.fmi_entry
     def _set_fmu_state(self, state):
+        fmi_base.check_state(state)
         for name, value in state["vars"].items():
             setattr(self, name, value)
         self._initialized = False

@@ -208,12 +208,16 @@ class Plant:
     def sense(self, leader: Vehicle | tuple | None = None,
               pv: Vehicle | tuple | None = None) -> Sensed:
         """Sensor reading for the current state and the given vehicles (changes nothing)."""
-        others = tuple(Vehicle(*o) for o in (leader, pv) if o is not None)
-        for o in others:
+        others = []
+        for label, o in (("leader", leader), ("pv", pv)):
+            if o is None:
+                continue
+            o = Vehicle(*o)
             for name, value in zip(("x_m", "v_mps", "length_m"), o[:3], strict=True):
                 if not math.isfinite(value):
-                    raise ValueError(f"plant input vehicle {name}={value!r} is not finite")
+                    raise ValueError(f"plant input {label}_{name}={value!r} is not finite")
             if o.length_m <= 0:
-                raise ValueError(f"plant input vehicle length_m={o.length_m!r} must be > 0")
+                raise ValueError(f"plant input {label}_length_m={o.length_m!r} must be > 0")
+            others.append(o)
         return sense(self.x_m, self.v_mps, self.params.length_m, others,
                      self.params.sensor_range_m)

@@ -6,8 +6,6 @@ Built by ``fmus/build.py`` (``mil build``) into ``plant.fmu``; inside the FMU th
 """
 from __future__ import annotations
 
-import math
-
 import mil_plant_fmi as fmi_base
 import plant_core
 from pythonfmu import Fmi2Slave
@@ -124,11 +122,7 @@ class MilPlant(Fmi2Slave):
             self._sensed = None
 
     def _c(self) -> plant_core.Plant:
-        try:
-            self._ensure_core()
-        except ValueError as exc:
-            fmi_base.log_error(self, exc)
-            raise
+        self._ensure_core()
         return self._core
 
     def _vehicles(self) -> tuple[plant_core.Vehicle, plant_core.Vehicle]:
@@ -139,12 +133,8 @@ class MilPlant(Fmi2Slave):
     def _output(self) -> plant_core.Sensed:
         """Sensor reading for the current state and the current inputs (cached)."""
         if self._sensed is None:
-            try:
-                self._ensure_core()
-                self._sensed = self._core.sense(*self._vehicles())
-            except ValueError as exc:
-                fmi_base.log_error(self, exc)
-                raise
+            self._ensure_core()
+            self._sensed = self._core.sense(*self._vehicles())
         return self._sensed
 
     def _pv_d_m(self) -> float:
@@ -152,45 +142,55 @@ class MilPlant(Fmi2Slave):
         return plant_core.bumper_distance_m(self._core.x_m, self._core.params.length_m,
                                             self.pv_x_m, self.pv_length_m)
 
-    # -- FMI -------------------------------------------------------------------------------
+    # -- FMI (every method C calls is an fmi_entry: errors are logged, then fmi2Fatal) ----
+    @fmi_base.fmi_entry
     def set_real(self, vrs, values):
-        bad = [(self.vars[vr].name, v) for vr, v in zip(vrs, values, strict=True)
-               if not math.isfinite(v)]
-        if bad:
-            exc = ValueError("input not finite: " + ", ".join(f"{n}={v!r}" for n, v in bad))
-            fmi_base.log_error(self, exc)
-            raise exc
+        fmi_base.check_finite_reals(self, vrs, values)
         super().set_real(vrs, values)
         self._sensed = None
 
+    @fmi_base.fmi_entry
     def set_boolean(self, vrs, values):
         super().set_boolean(vrs, values)
         self._sensed = None
 
+    @fmi_base.fmi_entry
+    def set_integer(self, vrs, values):
+        super().set_integer(vrs, values)
+
+    @fmi_base.fmi_entry
+    def get_real(self, vrs):
+        return super().get_real(vrs)
+
+    @fmi_base.fmi_entry
+    def get_boolean(self, vrs):
+        return super().get_boolean(vrs)
+
+    @fmi_base.fmi_entry
+    def get_integer(self, vrs):
+        return super().get_integer(vrs)
+
+    @fmi_base.fmi_entry
     def exit_initialization_mode(self):
-        try:
-            self._ensure_core()
-        except ValueError as exc:
-            fmi_base.log_error(self, exc)
-            raise
+        self._ensure_core()
         self._initialized = True
 
+    @fmi_base.fmi_entry
     def do_step(self, current_time, step_size):
-        try:
-            self._core.step(self.a_cmd_mps2, step_size, *self._vehicles())
-        except ValueError as exc:
-            fmi_base.log_error(self, exc)
-            raise
+        self._core.step(self.a_cmd_mps2, step_size, *self._vehicles())
         self._sensed = None
         return True
 
     # -- FMU state (the whole state, not only the registered variables) ---------------------
+    @fmi_base.fmi_entry
     def _get_fmu_state(self):
         d = self._decl
         return {"vars": d.values(d.parameters + d.inputs), "core": self._core.get_state(),
                 "initialized": self._initialized}
 
+    @fmi_base.fmi_entry
     def _set_fmu_state(self, state):
+        fmi_base.check_state(state)
         for name, value in state["vars"].items():
             setattr(self, name, value)
         self._initialized = False

@@ -9,7 +9,6 @@ publishes its predictions. Variables: docs/fmus.md.
 """
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import mil_predictor_fmi as fmi_base
@@ -79,34 +78,35 @@ class MilPredictor(Fmi2Slave):
             return prediction[self._grid_index]
         return np.interp(GRID_S, self._horizon_sorted, prediction[self._order])
 
+    # -- FMI (every method C calls is an fmi_entry: errors are logged, then fmi2Fatal) ----
+    @fmi_base.fmi_entry
     def set_real(self, vrs, values):
-        bad = [(self.vars[vr].name, v) for vr, v in zip(vrs, values, strict=True)
-               if not math.isfinite(v)]
-        if bad:
-            exc = ValueError("input not finite: " + ", ".join(f"{n}={v!r}" for n, v in bad))
-            fmi_base.log_error(self, exc)
-            raise exc
+        fmi_base.check_finite_reals(self, vrs, values)
         super().set_real(vrs, values)
 
+    @fmi_base.fmi_entry
+    def get_real(self, vrs):
+        return super().get_real(vrs)
+
+    @fmi_base.fmi_entry
     def do_step(self, current_time, step_size):
         raw = {name: getattr(self, name) for name in INPUTS}
-        try:
-            if raw["v_sv_mps"] < 0 or raw["v_pv_mps"] < 0:
-                raise ValueError(f"speeds must be >= 0, got v_sv_mps={raw['v_sv_mps']!r}, "
-                                 f"v_pv_mps={raw['v_pv_mps']!r}")
-            prediction = self._core.step(raw)
-        except ValueError as exc:
-            fmi_base.log_error(self, exc)
-            raise
+        if raw["v_sv_mps"] < 0 or raw["v_pv_mps"] < 0:
+            raise ValueError(f"speeds must be >= 0, got v_sv_mps={raw['v_sv_mps']!r}, "
+                             f"v_pv_mps={raw['v_pv_mps']!r}")
+        prediction = self._core.step(raw)
         self.a_pred_next = float(prediction[0])
         self._pred = self._to_grid(prediction)
         return True
 
+    @fmi_base.fmi_entry
     def _get_fmu_state(self):
         return {"vars": self._decl.values(self._decl.inputs), "core": self._core.get_state(),
                 "a_pred_next": self.a_pred_next, "pred": self._pred.copy()}
 
+    @fmi_base.fmi_entry
     def _set_fmu_state(self, state):
+        fmi_base.check_state(state)
         for name, value in state["vars"].items():
             setattr(self, name, value)
         self._core.set_state(state["core"])

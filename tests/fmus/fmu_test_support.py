@@ -14,6 +14,22 @@ from fmpy.fmi2 import (
 )
 
 
+def make_callbacks(log: list) -> fmi2CallbackFunctions:
+    """FMI callbacks that append (status, message) of every log call to ``log``."""
+
+    def on_log(env, name, status, category, message):
+        log.append((int(status), message.decode("utf-8", "replace")))
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(on_log)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    # No fmpy.logging.addLoggerProxy here: it keeps one global slot, so several instances
+    # would all log into the last list. The message arrives unformatted, which is what
+    # pythonfmu passes anyway (its messages are not printf format strings).
+    return cb
+
+
 class FmuRunner:
     """One instance of an FMU; values get and set by name, log messages kept in ``log``."""
 
@@ -23,21 +39,7 @@ class FmuRunner:
         self.unzip_dir = extract(str(fmu_path), unzipdir=unzip_dir)
         self.log: list[tuple[int, str]] = []
 
-        def on_log(env, name, status, category, message):
-            self.log.append((int(status), message.decode("utf-8", "replace")))
-
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(on_log)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:  # formats printf-style messages (fmpy's own default does the same)
-            from ctypes import byref
-
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(byref(cb))
-        except Exception:  # noqa: BLE001 - the proxy is optional
-            pass
+        cb = make_callbacks(self.log)
         self._callbacks = cb
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier,

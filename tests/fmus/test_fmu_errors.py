@@ -1,0 +1,114 @@
+"""Bad input: an FMI error status with a logged message naming the variable, never a hang
+or a silent wrong number. (pythonfmu 0.7.0 reports every Python exception as fmi2Fatal.)"""
+from __future__ import annotations
+
+import shutil
+
+import pytest
+from fmpy.fmi1 import FMICallException
+from fmu_test_support import FmuRunner
+
+FMI_ERROR, FMI_FATAL = 3, 4
+
+
+def _expect_failure(runner, call, *words):
+    with pytest.raises(FMICallException) as info:
+        call()
+    assert info.value.status in (FMI_ERROR, FMI_FATAL)
+    text = "\n".join(m for _, m in runner.log)
+    for w in words:
+        assert w in text, f"{w!r} not in log: {text}"
+    runner.close(terminate=False)  # after an error status the instance is only freed
+
+
+@pytest.mark.parametrize("name, variable", [
+    ("plant", "a_cmd_mps2"), ("plant", "pv_x_m"), ("controller", "gap_m"),
+    ("controller", "a_ref_7"), ("predictor", "d_m"),
+])
+def test_nan_input_is_rejected(fmu_paths, name, variable):
+    fmu = FmuRunner(fmu_paths[name], f"{name}_nan").initialize()
+    _expect_failure(fmu, lambda: fmu.set(**{variable: float("nan")}), variable, "not finite")
+
+
+@pytest.mark.parametrize("name, inputs, words", [
+    ("plant", {"pv_length_m": 0.0, "pv_in_lane": True}, ("pv_length_m", "> 0")),
+    ("controller", {"v_mps": -3.0}, ("v_mps", ">= 0")),
+    ("predictor", {"v_sv_mps": -1.0}, ("v_sv_mps", ">= 0")),
+])
+def test_out_of_range_input_fails_the_step(fmu_paths, name, inputs, words):
+    fmu = FmuRunner(fmu_paths[name], f"{name}_range").initialize()
+    fmu.set(**inputs)
+    _expect_failure(fmu, lambda: fmu.step(0.04), *words)
+
+
+@pytest.mark.parametrize("name, params, words", [
+    ("plant", {"tau_s": -0.5}, ("tau_s", "> 0")),
+    ("plant", {"v0_mps": -1.0}, ("v0_mps",)),
+    ("controller", {"horizon_steps": 0}, ("horizon_steps",)),
+    ("controller", {"jerk_max_mps3": float("inf")}, ("jerk_max_mps3",)),
+])
+def test_bad_parameter_fails_initialization(fmu_paths, name, params, words):
+    fmu = FmuRunner(fmu_paths[name], f"{name}_param")
+    fmu.fmu.setupExperiment(startTime=0.0)
+    fmu.fmu.enterInitializationMode()
+    if any(v != v or v in (float("inf"), -float("inf")) for v in params.values()):
+        _expect_failure(fmu, lambda: fmu.set(**params), *words)  # rejected when set
+        return
+    fmu.set(**params)
+    _expect_failure(fmu, fmu.fmu.exitInitializationMode, *words)
+
+
+def test_instance_survives_good_calls_after_another_failed(fmu_paths):
+    bad = FmuRunner(fmu_paths["plant"], "plant_bad").initialize()
+    _expect_failure(bad, lambda: bad.set(a_cmd_mps2=float("inf")), "a_cmd_mps2")
+    good = FmuRunner(fmu_paths["plant"], "plant_good").initialize(v0_mps=10.0)
+    good.step(0.04)
+    assert good.get("x_m")["x_m"] == pytest.approx(0.4)
+    good.close()
+
+
+@pytest.mark.parametrize("missing", ["weights.npz", "meta.json"])
+def test_missing_resource_fails_instantiate_with_clear_message(fmu_paths, tmp_path, missing):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    unzip = extract(str(fmu_paths["predictor"]), unzipdir=tmp_path / "unzipped")
+    (tmp_path / "unzipped" / "resources" / "lstm" / missing).unlink()
+    md = read_model_description(str(fmu_paths["predictor"]))
+    log = []
+    from fmu_test_support import make_callbacks
+
+    callbacks = make_callbacks(log)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, instanceName="pred_missing",
+                    modelIdentifier=md.coSimulation.modelIdentifier)
+    with pytest.raises(Exception, match="instantiate"):
+        fmu.instantiate(callbacks=callbacks, loggingOn=True)
+    text = "\n".join(m for _, m in log)
+    assert missing in text and "missing" in text
+    fmu.freeLibrary()
+    shutil.rmtree(unzip, ignore_errors=True)
+
+
+@pytest.mark.parametrize("name, variable", [("plant", "a_cmd_mps2"), ("controller", "v_mps"),
+                                            ("predictor", "x_sv_m")])
+def test_many_failed_instances_leave_the_interpreter_intact(fmu_paths, name, variable):
+    """pythonfmu 0.7.0 releases references twice after an exception (see fmi_base.log_error);
+    without the balancing, a few dozen errors free the slave class and crash the process."""
+    import gc
+    import sys
+
+    for i in range(40):
+        fmu = FmuRunner(fmu_paths[name], f"{name}_stress{i}").initialize()
+        with pytest.raises(FMICallException):
+            fmu.set(**{variable: float("nan")})
+        fmu.close(terminate=False)
+    cls = {"plant": "MilPlant", "controller": "MilController", "predictor": "MilPredictor"}
+    slave_class = getattr(sys.modules[f"mil_{name}_fmu"], cls[name])
+    gc.collect()  # slave instances sit in reference cycles (declarations <-> slave)
+    before = sys.getrefcount(slave_class)
+    fmu = FmuRunner(fmu_paths[name], f"{name}_after").initialize()
+    with pytest.raises(FMICallException):
+        fmu.set(**{variable: float("inf")})
+    fmu.close(terminate=False)
+    gc.collect()
+    assert sys.getrefcount(slave_class) == before  # no reference gained or lost

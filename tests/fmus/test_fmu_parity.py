@@ -1,0 +1,147 @@
+"""Each FMU driven step by step through fmpy equals its core called in-process."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fmu_test_support import FmuRunner
+
+from fmus.build import build_all_results
+from fmus.controller.controller_core import MpcController
+from fmus.plant.plant_core import Plant, PlantParams, bumper_distance_m
+from fmus.predictor.predictor_core import LstmPredictor, write_random_resources
+
+DT = 0.04
+PLANT_OUTPUTS = ("x_m", "v_mps", "a_mps2", "gap_m", "v_rel_mps", "ttc_s", "thw_s",
+                 "has_target", "collision", "pv_d_m")
+
+
+def _scenario(n, seed=0):
+    """Replayed leader and a PV that cuts in, plus a varying command."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) * DT
+    return {
+        "a_cmd_mps2": np.clip(np.cumsum(rng.normal(0, 0.3, n)), -6, 3),
+        "leader_x_m": 60.0 + 24.0 * t, "leader_v_mps": np.full(n, 24.0),
+        "leader_length_m": np.full(n, 4.4), "leader_in_lane": np.ones(n, bool),
+        "pv_x_m": 30.0 + 26.0 * t - 0.3 * t**2, "pv_v_mps": 26.0 - 0.6 * t,
+        "pv_length_m": np.full(n, 4.1), "pv_in_lane": t >= 1.0,
+    }
+
+
+def _close(a, b, rel=1e-9):
+    return abs(a - b) <= rel * max(abs(a), abs(b), 1.0)
+
+
+def test_plant_fmu_equals_core(fmu_paths):
+    params = {"x0_m": 0.0, "v0_mps": 28.0, "a0_mps2": 0.2, "tau_s": 0.6,
+              "rolling_coeff": 0.01, "drag_per_m": 3e-4}
+    fmu = FmuRunner(fmu_paths["plant"], "plant").initialize(**params)
+    core = Plant(PlantParams(tau_s=0.6, rolling_coeff=0.01, drag_per_m=3e-4),
+                 x0_m=0.0, v0_mps=28.0, a0_mps2=0.2)
+    sc = _scenario(150)
+    try:
+        for k in range(150):
+            inputs = {name: sc[name][k] for name in sc}
+            fmu.set(**inputs)
+            leader = (inputs["leader_x_m"], inputs["leader_v_mps"], inputs["leader_length_m"],
+                      bool(inputs["leader_in_lane"]))
+            pv = (inputs["pv_x_m"], inputs["pv_v_mps"], inputs["pv_length_m"],
+                  bool(inputs["pv_in_lane"]))
+            s = core.sense(leader, pv)
+            expected = {"x_m": core.x_m, "v_mps": core.v_mps, "a_mps2": core.a_mps2,
+                        "gap_m": s.gap_m, "v_rel_mps": s.v_rel_mps, "ttc_s": s.ttc_s,
+                        "thw_s": s.thw_s, "has_target": s.has_target,
+                        "collision": core.collided or s.overlap,
+                        "pv_d_m": bumper_distance_m(core.x_m, 4.6, pv[0], pv[2])}
+            got = fmu.get(*PLANT_OUTPUTS)
+            for name in PLANT_OUTPUTS:
+                assert _close(float(got[name]), float(expected[name])), (k, name)
+            fmu.step(DT)
+            core.step(inputs["a_cmd_mps2"], DT, leader, pv)
+    finally:
+        fmu.close()
+
+
+def _controller_inputs(n):
+    """A plausible input sequence: closed loop of the plant core after a cut-in."""
+    plant = Plant(v0_mps=30.0)
+    ctl = MpcController()
+    x_pv, seq = 2.3 + 9.0 + 2.05, []
+    for k in range(n):
+        s = plant.sense(None, (x_pv, 27.0, 4.1, k >= 5))
+        row = {"gap_m": s.gap_m, "v_rel_mps": s.v_rel_mps, "v_mps": plant.v_mps,
+               "a_mps2": plant.a_mps2, "has_target": s.has_target}
+        seq.append(row)
+        r = ctl.step(*row.values(), None, DT)
+        plant.step(r.a_cmd_mps2, DT, None, (x_pv, 27.0, 4.1, k >= 5))
+        x_pv += 27.0 * DT
+    return seq
+
+
+@pytest.mark.parametrize("use_ref", [False, True])
+def test_controller_fmu_equals_core(fmu_paths, use_ref):
+    seq = _controller_inputs(120)
+    rng = np.random.default_rng(1)
+    refs = np.clip(rng.normal(-0.5, 0.8, (120, 30)), -3, 1.5)
+    fmu = FmuRunner(fmu_paths["controller"], "ctl").initialize(use_ref=use_ref,
+                                                               time_gap_s=1.2)
+    from fmus.controller.controller_core import MpcParams
+
+    core = MpcController(MpcParams(time_gap_s=1.2))
+    try:
+        for k, row in enumerate(seq):
+            fmu.set(**row, **{f"a_ref_{i + 1}": refs[k, i] for i in range(30)})
+            fmu.step(DT)
+            r = core.step(*row.values(), refs[k] if use_ref else None, DT)
+            got = fmu.get("a_cmd_mps2", "solver_status", "fallback", "solve_time_s")
+            assert _close(got["a_cmd_mps2"], r.a_cmd_mps2), k
+            assert got["solver_status"] == r.status and bool(got["fallback"]) == r.fallback
+            assert got["solve_time_s"] > 0  # measured, so not compared
+    finally:
+        fmu.close()
+
+
+RAW = ("x_sv_m", "v_sv_mps", "a_sv_mps2", "x_pv_m", "v_pv_mps", "d_m")
+
+
+def _raw_sequence(n):
+    t = np.arange(n) * DT
+    x_sv = 30.0 * t - 0.2 * t**2
+    x_pv = 18.0 + 27.0 * t
+    return {"x_sv_m": x_sv, "v_sv_mps": 30.0 - 0.4 * t, "a_sv_mps2": np.full(n, -0.4),
+            "x_pv_m": x_pv, "v_pv_mps": np.full(n, 27.0), "d_m": x_pv - x_sv - 4.35}
+
+
+def _predictor_parity(path, resources, n=60):
+    core = LstmPredictor.load(resources)
+    horizon = np.asarray(core.horizon_s)
+    grid = 0.1 * np.arange(1, 31)
+    seq = _raw_sequence(n)
+    fmu = FmuRunner(path, "pred").initialize()
+    names = ["a_pred_next"] + [f"a_pred_{k}" for k in range(1, 31)]
+    try:
+        for k in range(n):
+            raw = {name: float(seq[name][k]) for name in RAW}
+            fmu.set(**raw)
+            fmu.step(DT)
+            pred = core.step(raw)
+            got = fmu.get(*names)
+            expected = np.interp(grid, horizon, pred)
+            assert abs(got["a_pred_next"] - pred[0]) <= 1e-5
+            assert np.max(np.abs(np.array([got[f"a_pred_{i}"] for i in range(1, 31)])
+                                 - expected)) <= 1e-5
+    finally:
+        fmu.close()
+
+
+def test_predictor_fmu_equals_core(fmu_paths, predictor_resources):
+    _predictor_parity(fmu_paths["predictor"], predictor_resources)
+
+
+def test_predictor_fmu_interpolates_other_horizons(tmp_path):
+    horizon = [0.04, 0.25, 0.5, 1.0, 2.0, 2.5]  # not the MPC grid, shorter than 3 s
+    res = write_random_resources(tmp_path / "res", hidden=32, head_units=16, seed=5,
+                                 horizon_s=horizon)
+    [result] = build_all_results(tmp_path / "out", predictor_resources=res,
+                                 names=["predictor"])
+    _predictor_parity(result.path, res, n=20)
