@@ -159,7 +159,7 @@ class TrafficSim:
         self.cutins: list[CutinPlan] = []
         self.cutin_due: list[float] = []  # times of pending injection attempts
         rate = max(config.cutins_per_h, 1e-9)
-        self.next_cutin_t = float(rng.exponential(3600.0 / rate))
+        self.next_cutin_t = 3600.0 / rate * float(rng.uniform(0.0, 1.0))
 
     # ------------------------------------------------------------------ demand
 
@@ -418,6 +418,7 @@ class TrafficSim:
         if reason and not c.started_lateral:
             c.aborted = reason
             self.stats["cutins_cancelled"] += 1
+            self.cutin_due.insert(0, self.t)  # try again with another pair: keep the rate
         self.b["plan"][r] = False
         self.abuf[r, :] = self.f["a"][r]
 
@@ -543,14 +544,15 @@ class TrafficSim:
                 self.stats["cutins_started"] += 1
         if t < 0 or cfg.cutins_per_h <= 0:
             return
-        # Poisson attempt times; each attempt retries for up to 30 s until a pair fits.
+        # Jittered regular attempt times (so the count per recording is close to the rate,
+        # unlike Poisson); each attempt retries for up to 60 s until a pair fits.
         while self.next_cutin_t <= t:
             self.cutin_due.append(self.next_cutin_t)
-            self.next_cutin_t += float(self.rng.exponential(3600.0 / cfg.cutins_per_h))
+            self.next_cutin_t += 3600.0 / cfg.cutins_per_h * float(self.rng.uniform(0.5, 1.5))
         if not self.cutin_due or self.step_no % 5:
             return
         q = self.cutin_due[0]
-        if t - q > 30.0 or t > cfg.duration_s - 8.0:
+        if t - q > 60.0 or t > cfg.duration_s - 8.0:
             self.cutin_due.pop(0)
             return
         self.stats["cutin_attempts"] += 1
@@ -564,7 +566,7 @@ class TrafficSim:
         busy = b["lc"] | b["plan"] | (f["lock"] > t) | (f["sv_reserved"] > t)
         sv_cand = np.flatnonzero(~busy & ~b["truck"] & (f["s"] > x0 - 300) & (f["s"] < x1))
         rng.shuffle(sv_cand)
-        for sv in sv_cand[:6]:
+        for sv in sv_cand[:12]:
             v_sv, s_sv = f["v"][sv], f["s"][sv]
             if v_sv < 15.0:
                 continue
@@ -583,7 +585,7 @@ class TrafficSim:
                     continue
             for k_pv in rng.permutation(lanes):
                 pv_c = np.flatnonzero(~busy & ~b["truck"] & (i["dirn"] == i["dirn"][sv])
-                                      & (kc == k_pv) & (np.abs(f["s"] - s_sv) < 80.0))
+                                      & (kc == k_pv) & (np.abs(f["s"] - s_sv) < 120.0))
                 for pv in rng.permutation(pv_c):
                     plan = self._feasible(sv, pv, thw, dv, T_lat, x0, x1)
                     if plan is None:
@@ -639,7 +641,7 @@ class TrafficSim:
         if v_end > f["v0"][pv] + 4.0 or v_end < 15.0:
             return None
         lead = self._pv_leader(pv)
-        for T_prep in (2.0, 3.0, 4.0, 5.0, 6.0):
+        for T_prep in (2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0):
             tau = T_prep + T_lat / 2
             if lead >= 0:
                 # The PV's current leader must stay clear of where the plan takes the PV.
