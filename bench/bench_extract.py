@@ -165,7 +165,8 @@ def mil_detect(folder: Path, rid: int, crit: CutinCriteria) -> tuple[list[tuple[
 
 def generate(out: Path, duration_s: float, seed: int) -> tuple[Path, int]:
     cmd = [sys.executable, "-m", "mil.cli", "synth", "--out", str(out), "--recordings", "1",
-           "--duration-s", str(duration_s), "--seed", str(seed)]
+           "--duration-s", str(duration_s), "--seed", str(seed), "--density", "dense",
+           "--no-progress"]
     print("generating:", " ".join(cmd[2:]), flush=True)
     subprocess.run(cmd, check=True)
     return out, highd.list_recording_ids(out)[0]
