@@ -8,8 +8,8 @@ predictions [m/s²] for the horizon ``horizon_s``:
 - ``idm``: the Intelligent Driver Model (Treiber, Hennecke & Helbing 2000) with the PV as
   leader (gap ``d_m``, PV speed held constant over the horizon, the predictor cannot know
   its future), the SV's acceleration approaching the IDM's through a first-order lag
-  ``tau_s``; rolled out at 25 Hz. Its six parameters are fitted by least squares over
-  all training frames and horizons (Adam on the rollout, in torch).
+  ``tau_s``; rolled out at 0.1 s steps. Its six parameters are fitted by least squares
+  over the training frames and horizons (L-BFGS through the rollout, in torch).
 - ``mpc``: the project's MPC controller (``fmus.controller.controller_core``) as a
   predictor: at each frame its first control move given the recorded state (gap = d,
   v_rel, v, a; the PV is its target, as in the study's features; the previous command set
@@ -48,68 +48,80 @@ def _stack_states(seqs: list[EventSequence]) -> dict[str, np.ndarray]:
             ("v_sv_mps", "v_pv_mps", "d_m", "a_sv_mps2")}
 
 
+ROLLOUT_STEP_S = 0.1  # IDM integration step (the MPC's grid; 2.5 frames)
+
+
 def _idm_rollout(p: dict, state: dict, horizon_s: list[float], dt_s: float, lib):
-    """Roll the IDM + lag forward; returns (n_frames, H). ``lib`` is numpy or torch."""
+    """Roll the IDM + lag forward at ``dt_s``; returns (n_frames, H), horizons between
+    integration points linearly interpolated. ``lib`` is numpy or torch (for the fit)."""
+    def clamp(x, lo=None, hi=None):
+        return np.clip(x, lo, hi) if lib is np else torch.clamp(x, min=lo, max=hi)
+
     v, v_pv, d, a = state["v_sv_mps"], state["v_pv_mps"], state["d_m"], state["a_sv_mps2"]
     n_steps = int(math.ceil(round(max(horizon_s) / dt_s, 9)))
-    # Exact discretisation of the first-order lag over one frame.
+    # Exact discretisation of the first-order lag over one step.
     alpha = 1.0 - (torch.exp(-dt_s / p["tau_s"]) if lib is torch else math.exp(-dt_s / p["tau_s"]))
+    sqrt_ab = (p["a_max_mps2"] * p["b_comf_mps2"]) ** 0.5
     traj = [a]
     for _ in range(n_steps):
-        gap = lib.clip(d, _GAP_FLOOR_M, None) if lib is np else torch.clamp(d, min=_GAP_FLOOR_M)
-        s_star = p["s0_m"] + v * p["time_gap_s"] + v * (v - v_pv) / (
-            2.0 * (p["a_max_mps2"] * p["b_comf_mps2"]) ** 0.5)
-        s_star = lib.clip(s_star, 0.0, None) if lib is np else torch.clamp(s_star, min=0.0)
-        vv = lib.clip(v, 0.0, None) if lib is np else torch.clamp(v, min=0.0)
-        a_idm = p["a_max_mps2"] * (1.0 - (vv / p["v0_mps"]) ** IDM_DELTA - (s_star / gap) ** 2)
-        a_idm = lib.clip(a_idm, -9.0, 9.0) if lib is np else torch.clamp(a_idm, -9.0, 9.0)
-        a = a + (a_idm - a) * alpha
+        gap = clamp(d, _GAP_FLOOR_M)
+        s_star = clamp(p["s0_m"] + v * p["time_gap_s"] + v * (v - v_pv) / (2.0 * sqrt_ab), 0.0)
+        a_idm = p["a_max_mps2"] * (1.0 - (clamp(v, 0.0) / p["v0_mps"]) ** IDM_DELTA
+                                   - (s_star / gap) ** 2)
+        a = a + (clamp(a_idm, -9.0, 9.0) - a) * alpha
         v_new = v + a * dt_s
         d = d + (v_pv - 0.5 * (v + v_new)) * dt_s
         v = v_new
         traj.append(a)
-    traj = lib.stack(traj, -1) if lib is torch else np.stack(traj, -1)  # (n, steps+1)
+    traj = torch.stack(traj, -1) if lib is torch else np.stack(traj, -1)  # (n, steps + 1)
     out = []
     for h in horizon_s:
         pos = round(h / dt_s, 9)
-        lo = int(math.floor(pos))
+        lo = min(int(math.floor(pos)), n_steps)
         frac = pos - lo
         hi = min(lo + 1, n_steps)
         out.append((1 - frac) * traj[:, lo] + frac * traj[:, hi])
-    return lib.stack(out, -1) if lib is torch else np.stack(out, -1)
+    return torch.stack(out, -1) if lib is torch else np.stack(out, -1)
 
 
-def fit_idm(train: list[EventSequence], horizon_s: list[float], dt_s: float = 0.04,
-            iterations: int = 300, max_frames: int = 20000, seed: int = 0) -> dict:
-    """Least-squares IDM parameters over training frames × horizons (masked)."""
-    rng = np.random.default_rng(seed)
+def fit_idm(train: list[EventSequence], horizon_s: list[float], dt_s: float = ROLLOUT_STEP_S,
+            iterations: int = 40, max_frames: int = 6000) -> dict:
+    """Least-squares IDM parameters over training frames × horizons (masked), L-BFGS on
+    log-parameters. Consecutive frames are nearly duplicates, so an evenly strided subset
+    of at most ``max_frames`` frames is used."""
     state = _stack_states(train)
     targets = np.concatenate([s.targets for s in train])
     mask = np.concatenate([s.mask for s in train])
-    if targets.shape[0] > max_frames:  # a random subset keeps the fit fast
-        pick = rng.choice(targets.shape[0], max_frames, replace=False)
-        state = {k: v[pick] for k, v in state.items()}
-        targets, mask = targets[pick], mask[pick]
+    stride = max(1, int(math.ceil(targets.shape[0] / max_frames)))
+    state = {k: v[::stride] for k, v in state.items()}
+    targets, mask = targets[::stride], mask[::stride]
     st = {k: torch.tensor(v, dtype=torch.float64) for k, v in state.items()}
     tgt = torch.tensor(targets, dtype=torch.float64)
     msk = torch.tensor(mask)
     logp = {k: torch.tensor(math.log(v), dtype=torch.float64, requires_grad=True)
             for k, v in IDM_INIT.items()}
-    opt = torch.optim.Adam(list(logp.values()), lr=0.05)
-    for _ in range(iterations):
-        p = {k: torch.exp(v) for k, v in logp.items()}
-        pred = _idm_rollout(p, st, horizon_s, dt_s, torch)
-        loss = ((pred - tgt)[msk] ** 2).mean()
+    opt = torch.optim.LBFGS(list(logp.values()), lr=1.0, max_iter=iterations,
+                            line_search_fn="strong_wolfe")
+
+    def closure():
         opt.zero_grad()
+        p = {k: torch.exp(v) for k, v in logp.items()}
+        loss = ((_idm_rollout(p, st, horizon_s, dt_s, torch) - tgt)[msk] ** 2).mean()
         loss.backward()
-        opt.step()
+        return loss
+
+    opt.step(closure)
+    with torch.no_grad():
+        p = {k: torch.exp(v) for k, v in logp.items()}
+        loss = ((_idm_rollout(p, st, horizon_s, dt_s, torch) - tgt)[msk] ** 2).mean()
     params = {k: float(torch.exp(v.detach())) for k, v in logp.items()}
     params["train_rmse_mps2"] = float(loss.detach()) ** 0.5
+    params["rollout_step_s"] = dt_s
     return params
 
 
 def idm_predict(seqs: list[EventSequence], horizon_s: list[float], params: dict,
-                dt_s: float = 0.04) -> list[np.ndarray]:
+                dt_s: float = ROLLOUT_STEP_S) -> list[np.ndarray]:
     out = _idm_rollout(params, _stack_states(seqs), horizon_s, dt_s, np)
     return np.split(out, np.cumsum([s.length for s in seqs])[:-1])
 

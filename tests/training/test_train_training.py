@@ -102,7 +102,7 @@ def test_cli_train_and_evaluate(toy_dir, tmp_path, capsys):
     assert (out / "lstm_seed0.pt").is_file() and (out / "predictor" / "weights.npz").is_file()
     ev = tmp_path / "eval"
     rc = main(["evaluate", "--data", str(toy_dir), "--out", str(ev), "--seeds", "0,1",
-               "--model", "lstm,zero,constant_accel", "--lr", "1e-3", "--max-epochs", "2",
+               "--model", "lstm,zero,constant_accel,idm,mpc", "--lr", "1e-3", "--max-epochs", "2",
                "--no-progress"])
     assert rc == 0
     metrics = json.loads((ev / "metrics.json").read_text())
@@ -112,6 +112,8 @@ def test_cli_train_and_evaluate(toy_dir, tmp_path, capsys):
     assert len(lstm["rmse"]["per_seed"]) == 2 and {"mean", "std"} <= set(lstm["mae"])
     assert set(lstm["rmse_by_horizon_s"]["1.0"]) == {"mean", "std"}
     assert metrics["models"]["zero"]["rmse"]["std"] == 0.0
+    assert {"idm", "mpc"} <= set(metrics["models"])
+    assert metrics["models"]["idm"]["info"]["params"]["time_gap_s"] > 0
     page = (ev / "index.html").read_text()
     assert "<svg" in page and "http" not in page.replace("http://www.w3.org/2000/svg", "")
     # Reusing the checkpoints with another feature set is refused clearly.
@@ -136,3 +138,16 @@ def test_residual_model_parity(toy_dataset, tmp_path):
                        for t in range(s.length)])
     assert np.max(np.abs(stream - ref)) < 1e-5
     assert np.max(np.abs(core.predict_sequence(s.features) - ref)) < 1e-5
+
+
+def test_cli_nan_features_is_a_clear_error(toy_dir, tmp_path, capsys):
+    import pandas as pd
+
+    ft = pd.read_csv(toy_dir / "features.csv")
+    ft.loc[3, "v_sv_mps"] = float("nan")
+    ft.to_csv(tmp_path / "features.csv", index=False)
+    (tmp_path / "events.csv").write_bytes((toy_dir / "events.csv").read_bytes())
+    assert main(["train", "--data", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "features.csv: v_sv_mps (lines 5)" in err and "Traceback" not in err
+    assert not (tmp_path / "o").exists()  # nothing written
