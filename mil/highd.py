@@ -323,6 +323,11 @@ def _resolve(path: str | Path, recording_id: int | None) -> tuple[Path, int]:
     return path, int(recording_id)
 
 
+def resolve_recording(path: str | Path, recording_id: int | None = None) -> tuple[Path, int]:
+    """(folder, recording id) for a folder (+ id) or one of a recording's files."""
+    return _resolve(path, recording_id)
+
+
 def read_recording(path: str | Path, recording_id: int | None = None) -> Recording:
     """Read, validate and normalise one highD recording.
 
