@@ -41,6 +41,17 @@ from mil.errors import InputError, Problem, ValidationError
 from mil.system import FmuInterface, System, Value, step_order
 
 _FMI_STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
+_STOP = False  # set by Ctrl-C (mil.runner): the run in progress ends as "interrupted"
+
+
+def request_stop() -> None:
+    global _STOP
+    _STOP = True
+
+
+def clear_stop() -> None:
+    global _STOP
+    _STOP = False
 
 
 @dataclass
@@ -447,6 +458,8 @@ class _Binding:
                 slaves[inst].fmu.exitInitializationMode()
             exchange(0)
             for k in range(n):
+                if _STOP:
+                    raise _Interrupted(f"interrupted at t = {k * self.h:.2f} s")
                 t_k = k * self.h
                 for inst in order:  # Jacobi: every FMU steps from the values at t_k
                     current = inst
@@ -456,6 +469,8 @@ class _Binding:
                 exchange(k + 1)
         except _NanOutput as exc:
             status, message = "error", str(exc)
+        except _Interrupted as exc:
+            status, message = "interrupted", str(exc)
         except Exception as exc:  # noqa: BLE001 - FMU call failures of any kind end the run
             s = slaves.get(current)
             detail = s.last_error() if s else ""
@@ -470,7 +485,7 @@ class _Binding:
                     status, message = "error", problem
         log = [f"{inst}: [{_FMI_STATUS[min(st, 5)]}] {m.strip()}"
                for inst in order for st, m in slaves[inst].messages if m.strip()]
-        rows = steps + 1 if status == "error" else n + 1  # the error row may be partial
+        rows = n + 1 if status == "ok" else steps + 1  # an error row may be partial
         t_s = np.arange(n + 1) * self.h
         outputs = {name: record[:rows, i].copy() for i, name in enumerate(out_names)}
         t_s = t_s[:rows]
@@ -561,6 +576,10 @@ class _Binding:
 
 
 class _NanOutput(Exception):
+    pass
+
+
+class _Interrupted(Exception):
     pass
 
 

@@ -38,6 +38,7 @@ class Job:
     index: int
     scenario: object  # mil.scenario.Scenario (validated in the parent)
     scenario_hash: str
+    system_name: str
     system_path: str
     system_text: str  # the system file as read by the parent
     fmu_paths: dict[str, str]
@@ -46,7 +47,7 @@ class Job:
 
     @property
     def key(self) -> str:
-        return f"{self.scenario.name}@{Path(self.system_path).stem}"
+        return f"{self.scenario.name}@{self.system_name}"
 
 
 # --- executed in the worker -------------------------------------------------------------
@@ -79,26 +80,21 @@ def _fmu_paths_here(job: Job, blobs: Mapping[str, bytes] | None) -> dict[str, st
 
 
 def _cosim(job: Job, blobs: Mapping[str, bytes] | None):
-    import yaml  # noqa: F401 - the system loader needs it
-
+    """This process's CoSimulation for the job's system (FMUs extracted once, reused)."""
     from mil.master import CoSimulation
-    from mil.system import _parse
+    from mil.system import parse_system_text
 
     key = (job.system_path, job.system_text, tuple(sorted(job.fmu_hashes.items())))
     if key not in _COSIMS:
-        import yaml as _yaml
-
-        system, problems = _parse(_yaml.safe_load(job.system_text), Path(job.system_path))
-        if problems or system is None:
-            from mil.errors import ValidationError
-
-            raise ValidationError(problems)
+        system = parse_system_text(job.system_text, job.system_path)
         _COSIMS[key] = CoSimulation(system, _fmu_paths_here(job, blobs))
     return _COSIMS[key]
 
 
-def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict:
-    """Simulate and judge one job; never raises for a simulation problem (status ERROR)."""
+def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict | None:
+    """Simulate and judge one job; never raises for a simulation problem (status ERROR).
+
+    None when Ctrl-C stopped the run before it finished."""
     from mil.criteria import Trace, evaluate
 
     t0 = time.perf_counter()
@@ -106,7 +102,7 @@ def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict:
     base = {
         "index": job.index,
         "scenario": sc.name,
-        "system": Path(job.system_path).stem,
+        "system": job.system_name,
         "scenario_file": str(sc.path) if sc.path else None,
         "scenario_hash": job.scenario_hash,
         "description": sc.description,
@@ -125,6 +121,8 @@ def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict:
                 "metrics": {}, "series": {}, "log": traceback.format_exc().splitlines()[-20:],
                 "wall_s": time.perf_counter() - t0, "sim_wall_s": 0.0, "steps": 0,
                 "simulated_s": 0.0}
+    if res.status == "interrupted":
+        return None  # unfinished: not a result
     trace = Trace(_with_scenario_signals(res.signals, sc, len(res.t_s)), float(sc.step_size_s),
                   float(sc.source.lane_change_time_s))
     if res.status == "ok":
@@ -229,26 +227,78 @@ def run_jobs(jobs: list[Job], *, workers: int | None = None, scheduler: str | No
         if on_result is not None:
             on_result(r)
 
-    interrupted = False
+    stop = _StopFlag()
     try:
-        if scheduler:
-            _run_dask(jobs, scheduler, done)
-        elif (workers or default_workers()) <= 1 or len(jobs) <= 1:
-            for job in jobs:
-                done(run_job(job))
-        else:
-            _run_pool(jobs, workers or default_workers(), done)
-    except KeyboardInterrupt:
-        interrupted = True
+        with stop.on_sigint():
+            if scheduler:
+                _run_dask(jobs, scheduler, done, stop)
+            elif (workers or default_workers()) <= 1 or len(jobs) <= 1:
+                for job in jobs:
+                    r = None if stop.is_set() else run_job(job)
+                    if r is None:
+                        break
+                    done(r)
+            else:
+                _run_pool(jobs, workers or default_workers(), done, stop)
+    except KeyboardInterrupt:  # a second Ctrl-C, or one outside the main thread's handler
+        stop.set()
     finally:
         bar.close()
-    return [results[j.index] for j in jobs if j.index in results], interrupted
+    return [results[j.index] for j in jobs if j.index in results], stop.is_set()
+
+
+class _StopFlag:
+    """Ctrl-C asks the run to stop: finished results are kept, nothing new is started.
+
+    The FMUs run Python code in this interpreter (pythonfmu), where a KeyboardInterrupt
+    would be swallowed as an FMU error; so SIGINT only sets this flag, checked between
+    runs (and between steps by :mod:`mil.master`). A second Ctrl-C raises at once.
+    """
+
+    def __init__(self):
+        import threading
+
+        self._event = threading.Event()
+
+    def set(self) -> None:
+        self._event.set()
+
+    def is_set(self) -> bool:
+        return self._event.is_set()
+
+    def on_sigint(self):
+        import contextlib
+        import signal
+        import threading
+
+        from mil import master
+
+        @contextlib.contextmanager
+        def handler():
+            if threading.current_thread() is not threading.main_thread():
+                yield
+                return
+
+            def on_int(_sig, _frame):
+                if self.is_set():
+                    raise KeyboardInterrupt
+                self.set()
+                master.request_stop()
+
+            previous = signal.signal(signal.SIGINT, on_int)
+            try:
+                yield
+            finally:
+                signal.signal(signal.SIGINT, previous)
+                master.clear_stop()
+
+        return handler()
 
 
 def _crash_result(job: Job, message: str) -> dict:
     sc = job.scenario
     return {
-        "index": job.index, "scenario": sc.name, "system": Path(job.system_path).stem,
+        "index": job.index, "scenario": sc.name, "system": job.system_name,
         "scenario_file": str(sc.path) if sc.path else None, "scenario_hash": job.scenario_hash,
         "description": sc.description,
         "lane_change_time_s": float(sc.source.lane_change_time_s),
@@ -260,7 +310,15 @@ def _crash_result(job: Job, message: str) -> dict:
     }
 
 
-def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None]) -> None:
+def _ignore_sigint() -> None:
+    """Worker initializer: Ctrl-C is the parent's to handle (it stops the workers)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],
+              stop: _StopFlag) -> None:
     """Local process pool; a crashed worker costs only the job it was running.
 
     A worker that dies (segfault, os._exit, OOM kill) breaks the whole pool and fails every
@@ -279,7 +337,7 @@ def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None]) -> No
     pending, isolate = list(jobs), False
     while pending:
         pool = ProcessPoolExecutor(max_workers=1 if isolate else min(workers, len(pending)),
-                                   mp_context=ctx)
+                                   mp_context=ctx, initializer=_ignore_sigint)
         futures = [(pool.submit(run_job, job), job) for job in pending]
         job_of = {fut: job for fut, job in futures}
         reported: set[int] = set()
@@ -296,18 +354,20 @@ def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None]) -> No
             reported.add(job.index)
             return True
 
-        try:
-            waiting = set(job_of)
-            while waiting and not broken:
-                finished, waiting = wait(waiting, return_when=FIRST_COMPLETED)
-                for fut in sorted(finished, key=lambda f: job_of[f].index):
-                    if not report(fut, job_of[fut]):
-                        broken = True
-        except KeyboardInterrupt:
+        waiting = set(job_of)
+        while waiting and not broken and not stop.is_set():
+            finished, waiting = wait(waiting, timeout=0.2, return_when=FIRST_COMPLETED)
+            for fut in sorted(finished, key=lambda f: job_of[f].index):
+                if not report(fut, job_of[fut]):
+                    broken = True
+        if stop.is_set():  # Ctrl-C: keep what finished, stop the workers now
+            procs = list((getattr(pool, "_processes", None) or {}).values())
             pool.shutdown(wait=False, cancel_futures=True)
-            for proc in list((getattr(pool, "_processes", None) or {}).values()):
+            for proc in procs:
                 proc.terminate()
-            raise
+            for proc in procs:
+                proc.join(timeout=5)
+            return
         pool.shutdown(wait=True, cancel_futures=True)
         if not broken:
             return
@@ -322,7 +382,8 @@ def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None]) -> No
         pending, isolate = left, True
 
 
-def _run_dask(jobs: list[Job], address: str, done: Callable[[dict], None]) -> None:
+def _run_dask(jobs: list[Job], address: str, done: Callable[[dict], None],
+              stop: _StopFlag) -> None:
     from distributed import Client, as_completed
 
     client = Client(address, timeout="20s")
@@ -334,16 +395,18 @@ def _run_dask(jobs: list[Job], address: str, done: Callable[[dict], None]) -> No
         futures = [client.submit(run_job, job, blob_future, key=f"mil-{job.index}-{job.key}",
                                  pure=False) for job in jobs]
         by_key = {f.key: j for f, j in zip(futures, jobs, strict=True)}
-        try:
-            for fut in as_completed(futures):
+        pending = as_completed(futures)
+        while not pending.is_empty():
+            if stop.is_set():
+                client.cancel(futures)
+                return
+            for fut in pending.next_batch(block=False):
                 job = by_key[fut.key]
                 try:
                     done(fut.result())
                 except Exception as exc:  # noqa: BLE001 - a worker died or the task failed
                     done(_crash_result(job, f"Dask task failed: {type(exc).__name__}: {exc}"))
-        except KeyboardInterrupt:
-            client.cancel(futures)
-            raise
+            time.sleep(0.05)
     finally:
         client.close()
 
@@ -409,31 +472,30 @@ def _default_out_dir() -> Path:
     return out
 
 
-def verify(patterns: list[str], *, systems: list[str] | None = None,
-           out_dir: str | Path | None = None, workers: int | None = None,
-           scheduler: str | None = None, fmu_dir: str | Path = "build/fmus",
-           fmu_paths: Mapping[str, str | Path] | None = None, keep_going: bool = False,
-           progress: bool = True, command: list[str] | None = None,
-           report_interval_s: float = 2.0) -> RunSummary:
-    """Everything `mil run` does: load, check, build, simulate, judge, report.
+@dataclass
+class Plan:
+    """Everything checked and ready: the jobs, the report's header, the output folder."""
 
-    patterns: scenario files / folders / globs. systems: system names or files (default:
-    each scenario's ``controller``). fmu_paths: prebuilt FMUs (default: build them into
-    ``fmu_dir`` with fmus.build.build_all). Every input is checked before anything is
-    written: malformed scenario or system files raise ValidationError (exit code 2) unless
-    ``keep_going`` (then they are listed as input errors and the rest runs).
+    jobs: list[Job]
+    info: object  # mil.report.RunInfo
+    out_dir: Path
+    input_errors: list[dict]
+
+
+def prepare(patterns: list[str], *, systems: list[str] | None = None,
+            out_dir: str | Path | None = None, fmu_dir: str | Path = "build/fmus",
+            fmu_paths: Mapping[str, str | Path] | None = None, keep_going: bool = False,
+            command: list[str] | None = None) -> Plan:
+    """Load and check every input, build the FMUs the systems need, plan the jobs.
+
+    Nothing is written but the FMU build cache: malformed scenario or system files, unknown
+    systems and scenario references a system cannot resolve raise one ValidationError
+    listing every problem (exit code 2), unless ``keep_going`` (malformed scenario files
+    are then listed as input errors and the rest runs).
     """
-    from mil.errors import (
-        EXIT_BAD_INPUT,
-        EXIT_ERROR,
-        EXIT_FAIL,
-        EXIT_INTERRUPTED,
-        EXIT_OK,
-        Problem,
-        ValidationError,
-    )
+    from mil.errors import Problem, ValidationError
     from mil.master import CoSimulation, file_sha256, scenario_hash
-    from mil.report import ReportWriter, RunInfo
+    from mil.report import RunInfo
     from mil.scenario import load_scenarios
     from mil.system import FmuInterface, load_system, system_path
 
@@ -444,26 +506,33 @@ def verify(patterns: list[str], *, systems: list[str] | None = None,
 
     names = list(dict.fromkeys(systems)) if systems else sorted({s.controller for s in scenarios})
     sys_problems: list[Problem] = []
-    sys_files: dict[str, Path] = {}
+    parsed = {}
     for name in names:
         try:
-            sys_files[name] = system_path(name)
-        except Exception as exc:  # noqa: BLE001 - unknown system name
-            sys_problems.append(Problem(str(name), "--system" if systems else "controller",
-                                        str(exc)))
+            parsed[name] = load_system(system_path(name))  # the document alone
+        except ValidationError as exc:
+            sys_problems += exc.problems
+        except Exception as exc:  # noqa: BLE001 - unknown system name, unreadable file
+            where = "--system" if systems else "controller"
+            sys_problems.append(Problem(str(name), where, str(exc)))
+    seen: dict[str, str] = {}
+    for s in parsed.values():
+        if s.name in seen:
+            sys_problems.append(Problem(str(s.path), "name", f"system name {s.name!r} is also "
+                                        f"used by {seen[s.name]}", "distinct system names"))
+        seen[s.name] = str(s.path)
     if sys_problems or (problems and not keep_going):
         raise ValidationError(problems + sys_problems)
 
     if fmu_paths is None:
-        from fmus.build import build_all
-
-        fmu_paths = build_all(Path(fmu_dir))
+        fmu_paths = _build_fmus(Path(fmu_dir), {f.fmu for s in parsed.values()
+                                                for f in s.fmus.values()})
     fmu_paths = {k: Path(v) for k, v in fmu_paths.items()}
     interfaces = {n: FmuInterface.read(n, p) for n, p in fmu_paths.items()}
-    loaded_systems = {}
-    for name, path in sys_files.items():
+    loaded = {}
+    for name, s in parsed.items():
         try:
-            loaded_systems[name] = load_system(path, interfaces)
+            loaded[name] = load_system(s.path, interfaces)
         except ValidationError as exc:
             sys_problems += exc.problems
     if sys_problems:
@@ -471,9 +540,8 @@ def verify(patterns: list[str], *, systems: list[str] | None = None,
 
     # Bind every scenario to every system now: a reference the scenario cannot satisfy is
     # bad input, found before anything is written.
-    cosims = {name: CoSimulation(s, fmu_paths) for name, s in loaded_systems.items()}
-    pairs = [(sc, name) for sc in scenarios
-             for name in (names if systems else [sc.controller])]
+    cosims = {name: CoSimulation(s, fmu_paths) for name, s in loaded.items()}
+    pairs = [(sc, name) for sc in scenarios for name in (names if systems else [sc.controller])]
     bind_problems: list[Problem] = []
     for sc, name in pairs:
         try:
@@ -484,28 +552,48 @@ def verify(patterns: list[str], *, systems: list[str] | None = None,
         raise ValidationError(bind_problems)
 
     fmu_hashes = {n: file_sha256(p) for n, p in fmu_paths.items()}
+    needed = {name: sorted({f.fmu for f in s.fmus.values()}) for name, s in loaded.items()}
     jobs = []
     for k, (sc, name) in enumerate(pairs):
-        s = loaded_systems[name]
-        jobs.append(Job(k, sc, scenario_hash(sc), str(s.path),
+        s = loaded[name]
+        jobs.append(Job(k, sc, scenario_hash(sc), s.name, str(s.path),
                         Path(s.path).read_text(encoding="utf-8"),
-                        {n: str(p) for n, p in fmu_paths.items()}, fmu_hashes))
-
+                        {n: str(fmu_paths[n]) for n in needed[name]},
+                        {n: fmu_hashes[n] for n in needed[name]}))
     out = Path(out_dir) if out_dir else _default_out_dir()
+    used = sorted({n for ns in needed.values() for n in ns})
     info = RunInfo(
-        name=out.name, command=command or ["mil", "run", *patterns],
+        name=out.name, command=command or ["mil", "run", *map(str, patterns)],
         systems={s.name: {"path": str(s.path), "sha256": file_sha256(Path(s.path)),
-                          "description": s.description} for s in loaded_systems.values()},
-        fmus={n: {"path": str(p), "sha256": fmu_hashes[n]} for n, p in fmu_paths.items()},
+                          "description": s.description} for s in loaded.values()},
+        fmus={n: {"path": str(fmu_paths[n]), "sha256": fmu_hashes[n]} for n in used},
         input_errors=input_errors, planned=len(jobs))
-    writer = ReportWriter(out, info, interval_s=report_interval_s)
-    results, interrupted = run_jobs(jobs, workers=workers, scheduler=scheduler,
+    return Plan(jobs, info, out, input_errors)
+
+
+def _build_fmus(out_dir: Path, names: set[str]) -> dict[str, Path]:
+    """Build (or reuse, cached by content hash) just the FMUs the systems use."""
+    from fmus import build
+
+    known = [n for n in build.FMU_NAMES if n in names]
+    results = build.build_all_results(out_dir, names=known)
+    return {r.name: r.path for r in results}
+
+
+def execute(plan: Plan, *, workers: int | None = None, scheduler: str | None = None,
+            progress: bool = True, report_interval_s: float = 2.0) -> RunSummary:
+    """Run a plan's jobs and write the report as they finish; the exit code of `mil run`."""
+    from mil.errors import EXIT_BAD_INPUT, EXIT_ERROR, EXIT_FAIL, EXIT_INTERRUPTED, EXIT_OK
+    from mil.report import ReportWriter
+
+    writer = ReportWriter(plan.out_dir, plan.info, interval_s=report_interval_s)
+    results, interrupted = run_jobs(plan.jobs, workers=workers, scheduler=scheduler,
                                     on_result=writer.add, progress=progress)
     index = writer.finish("interrupted" if interrupted else "complete")
     statuses = {r["status"] for r in results}
     if interrupted:
         code = EXIT_INTERRUPTED
-    elif input_errors:
+    elif plan.input_errors:
         code = EXIT_BAD_INPUT
     elif ERROR in statuses:
         code = EXIT_ERROR
@@ -513,4 +601,18 @@ def verify(patterns: list[str], *, systems: list[str] | None = None,
         code = EXIT_FAIL
     else:
         code = EXIT_OK
-    return RunSummary(out, index, results, interrupted, input_errors, code)
+    return RunSummary(plan.out_dir, index, results, interrupted, plan.input_errors, code)
+
+
+def verify(patterns: list[str], *, systems: list[str] | None = None,
+           out_dir: str | Path | None = None, workers: int | None = None,
+           scheduler: str | None = None, fmu_dir: str | Path = "build/fmus",
+           fmu_paths: Mapping[str, str | Path] | None = None, keep_going: bool = False,
+           progress: bool = True, command: list[str] | None = None,
+           report_interval_s: float = 2.0) -> RunSummary:
+    """Everything `mil run` does: :func:`prepare` (load, check, build), then :func:`execute`
+    (simulate, judge, report). Arguments map 1:1 to the command's options."""
+    plan = prepare(patterns, systems=systems, out_dir=out_dir, fmu_dir=fmu_dir,
+                   fmu_paths=fmu_paths, keep_going=keep_going, command=command)
+    return execute(plan, workers=workers, scheduler=scheduler, progress=progress,
+                   report_interval_s=report_interval_s)

@@ -216,6 +216,19 @@ def load_system(name_or_path: str | Path,
     return system
 
 
+def parse_system_text(text: str, path: str | Path) -> System:
+    """A system from its YAML text (as shipped to workers); the document checks only."""
+    path = Path(path)
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ValidationError([Problem(str(path), "", f"not valid YAML: {exc}")]) from None
+    system, problems = _parse(doc, path)
+    if problems or system is None:
+        raise ValidationError(problems)
+    return system
+
+
 def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
     file = str(path)
     problems: list[Problem] = []
