@@ -448,13 +448,12 @@ def _validate_tracks_meta(df: pd.DataFrame | None, path: Path,
     present = _check_columns(df, TRACKS_META_COLUMNS, name, problems)
     numeric = [c for c in present if c != "class"]
     _coerce_numeric(df, numeric, TRACKS_META_INT_COLUMNS, name, problems)
-    if "class" in present:
-        bad = ~df["class"].isin(VEHICLE_CLASSES).to_numpy()
-        if bad.any():
-            problems.append(Problem(name, "class", f"unknown class {df['class'][bad].iloc[0]!r}",
-                                    " or ".join(VEHICLE_CLASSES), _line_list(np.flatnonzero(bad))))
     if len(problems) > n_before:
         return None
+    bad = ~df["class"].isin(VEHICLE_CLASSES).to_numpy()
+    if bad.any():
+        problems.append(Problem(name, "class", f"unknown class {df['class'][bad].iloc[0]!r}",
+                                " or ".join(VEHICLE_CLASSES), _line_list(np.flatnonzero(bad))))
     direction = df["drivingDirection"].to_numpy()
     bad = (direction != 1) & (direction != 2)
     if bad.any():
@@ -470,8 +469,6 @@ def _validate_tracks_meta(df: pd.DataFrame | None, path: Path,
         problems.append(Problem(name, "width/height", "vehicle size not positive",
                                 "length (width) and width (height) > 0 m",
                                 _line_list(np.flatnonzero(bad))))
-    if len(problems) > n_before:
-        return None
     return df
 
 
@@ -535,8 +532,7 @@ def _validate_tracks(df: pd.DataFrame | None, path: Path,
     for c in negative:
         problems.append(Problem(name, c, "negative value", ">= 0 (0 = none / not defined)",
                                 _line_list(np.flatnonzero(df[c].to_numpy() < 0))))
-    if len(problems) > n_before:
-        return None
+    # Parsed: later checks (tracksMeta consistency) still run on it and add their problems.
     if order is not None:
         df = df.iloc[order].reset_index(drop=True)
     return df
