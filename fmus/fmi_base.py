@@ -180,10 +180,12 @@ def check_state(state) -> None:
 
 def check_finite_reals(slave, vrs, values) -> None:
     """Raise ValueError naming every value about to be set that is NaN or infinite."""
-    bad = [f"{slave.vars[vr].name}={v!r}" for vr, v in zip(vrs, values, strict=True)
-           if not math.isfinite(v)]
-    if bad:
-        raise ValueError("input not finite: " + ", ".join(bad))
+    isfinite = math.isfinite
+    for v in values:
+        if not isfinite(v):
+            bad = [f"{slave.vars[vr].name}={x!r}" for vr, x in zip(vrs, values, strict=True)
+                   if not isfinite(x)]
+            raise ValueError("input not finite: " + ", ".join(bad))
 
 
 class Declarations:
@@ -238,6 +240,36 @@ class Declarations:
 
     def values(self, names: Iterable[str]) -> dict:
         return {n: getattr(self.slave, n) for n in names}
+
+    # Fast get/set by value reference: pythonfmu's own loop checks every variable's type
+    # and goes through a lambda per value; these tables cost a dict lookup per value.
+    def _tables(self):
+        if getattr(self, "_by_type", None) is None:
+            by_type: dict[str, tuple[dict, dict]] = {}
+            for vr, var in self.slave.vars.items():
+                setters, getters = by_type.setdefault(type(var).__name__, ({}, {}))
+                getters[vr] = var.getter
+                if var.setter is not None and var.causality != Fmi2Causality.output:
+                    setters[vr] = var.local_name
+            self._by_type = by_type
+        return self._by_type
+
+    def set(self, kind: str, vrs, values) -> None:
+        setters = self._tables().get(kind, ({}, {}))[0]
+        slave = self.slave
+        for vr, value in zip(vrs, values, strict=True):
+            name = setters.get(vr)
+            if name is None:
+                raise ValueError(f"value reference {vr} is not a settable {kind} variable")
+            setattr(slave, name, value)
+
+    def get(self, kind: str, vrs) -> list:
+        getters = self._tables().get(kind, ({}, {}))[1]
+        try:
+            return [getters[vr]() for vr in vrs]
+        except KeyError as exc:
+            raise ValueError(f"value reference {exc.args[0]} is not a {kind} variable") \
+                from None
 
 
 def fmi_entry(method):

@@ -131,27 +131,27 @@ class MilController(Fmi2Slave):
     @fmi_base.fmi_entry
     def set_real(self, vrs, values):
         fmi_base.check_finite_reals(self, vrs, values)
-        super().set_real(vrs, values)
+        self._decl.set("Real", vrs, values)
 
     @fmi_base.fmi_entry
     def set_boolean(self, vrs, values):
-        super().set_boolean(vrs, values)
+        self._decl.set("Boolean", vrs, values)
 
     @fmi_base.fmi_entry
     def set_integer(self, vrs, values):
-        super().set_integer(vrs, values)
+        self._decl.set("Integer", vrs, values)
 
     @fmi_base.fmi_entry
     def get_real(self, vrs):
-        return super().get_real(vrs)
+        return self._decl.get("Real", vrs)
 
     @fmi_base.fmi_entry
     def get_boolean(self, vrs):
-        return super().get_boolean(vrs)
+        return self._decl.get("Boolean", vrs)
 
     @fmi_base.fmi_entry
     def get_integer(self, vrs):
-        return super().get_integer(vrs)
+        return self._decl.get("Integer", vrs)
 
     @fmi_base.fmi_entry
     def exit_initialization_mode(self):

@@ -82,11 +82,11 @@ class MilPredictor(Fmi2Slave):
     @fmi_base.fmi_entry
     def set_real(self, vrs, values):
         fmi_base.check_finite_reals(self, vrs, values)
-        super().set_real(vrs, values)
+        self._decl.set("Real", vrs, values)
 
     @fmi_base.fmi_entry
     def get_real(self, vrs):
-        return super().get_real(vrs)
+        return self._decl.get("Real", vrs)
 
     @fmi_base.fmi_entry
     def do_step(self, current_time, step_size):
