@@ -1,0 +1,61 @@
+schema: mil.scenario/1
+name: cutin_r01_sv0145_pv0144_f04907
+description: 'Aggressive cut-in (synthetic recording 1): PV 144 changes from lane 2 to lane 3 in front
+  of SV 145 at frame 4907 (t = 4.00 s): gap 26.9 m, THW 0.88 s, TTC 7.7 s, v_rel -3.5 m/s; the recorded
+  SV braked to -2.1 m/s^2. The SV had no leader before the cut-in. The recorded SV leaves its lane at
+  t = 9.00 s. Extended at constant speed beyond the recorded track: PV after t = 7.60 s; recorded SV after
+  t = 8.96 s.'
+source:
+  kind: synthetic
+  dataset: mil synth --recordings 1 --duration-s 900 --seed 2027 --lanes 3
+  recording_id: 1
+  sv_id: 145
+  pv_id: 144
+  leader_id: 0
+  lane_change_frame: 4907
+  start_frame: 4807
+  lane_change_time_s: 4.0
+  frame_rate_hz: 25.0
+cutin:
+  gap_m: 26.91
+  thw_s: 0.8751
+  ttc_s: 7.7328
+  v_sv_mps: 30.75
+  v_rel_mps: -3.48
+  lateral_speed_mps: 1.06
+  min_ax_sv_mps2: -2.15
+step_size_s: 0.04
+duration_s: 16.0
+controller: lstm_mpc
+sv:
+  x0_m: 159.605
+  v0_mps: 30.99
+  a0_mps2: -0.1
+  length_m: 4.33
+trajectory: cutin_r01_sv0145_pv0144_f04907.csv
+vehicles:
+  leader: null
+  pv:
+    id: 144
+    length_m: 4.73
+criteria:
+  no_collision: {}
+  min_ttc_s:
+    threshold: 1.5
+  min_gap_m:
+    threshold: 2.0
+  min_thw_s:
+    threshold: 0.43
+  time_gap_recovery_s:
+    threshold: 10.0
+    time_gap_s: 0.8
+  max_decel_mps2:
+    threshold: 3.5
+  max_accel_mps2:
+    threshold: 2.0
+  max_jerk_mps3:
+    threshold: 5.0
+    window_s: 1.0
+  human_rmse_mps2:
+    threshold: 1.0
+  un_r157_avoidable: {}
