@@ -73,3 +73,49 @@ def test_malformed_recording_writes_nothing(tmp_path: Path, capsys):
     assert code == 2 and "01_tracks.csv" in err and "Traceback" not in err
     assert not out.exists()
     assert [p.name for p in tmp_path.iterdir()] == ["data"]  # no temp folders left behind
+
+
+FIXTURE = Path(__file__).parent / "fixtures" / "highd"  # 90 s synthetic, 4 injected cut-ins
+
+
+def test_extract_fixture_end_to_end(tmp_path: Path, capsys):
+    import pandas as pd
+
+    from mil.cutin_match import match_cutins
+    from mil.scenario import load_scenarios
+
+    out = tmp_path / "out"
+    code, stdout, err = run_cli(capsys, "extract", str(FIXTURE), "--out", str(out),
+                                "--no-progress", "--window-before", "40", "--window-after", "40")
+    assert code == 0, err
+    assert "recall" in stdout
+    events = pd.read_csv(out / "events.csv")
+    truth = pd.read_csv(FIXTURE / "injected_cutins.csv")
+    m = match_cutins(events, truth)
+    assert m.false_negatives == 0 and m.false_positives == 0
+    features = pd.read_csv(out / "features.csv")
+    assert features["k"].between(-40, 40).all()
+    assert (features.groupby("event_id").size() == 81).all()
+    loaded, errors = load_scenarios(sorted((out / "scenarios").glob("*.yaml")))
+    assert not errors and len(loaded) == len(events)
+    assert {p.name for p in tmp_path.iterdir()} == {"out"}  # temp folders cleaned up
+
+    # the same input gives the same bytes
+    again = tmp_path / "again"
+    assert run_cli(capsys, "extract", str(FIXTURE), "--out", str(again), "--no-progress",
+                   "--window-before", "40", "--window-after", "40")[0] == 0
+    for name in ["events.csv", "features.csv"] + [f"scenarios/{s.name}.yaml" for s in loaded]:
+        assert (out / name).read_bytes() == (again / name).read_bytes(), name
+
+
+def test_scenarios_dir_and_no_scenarios(tmp_path: Path, capsys):
+    out, scen = tmp_path / "out", tmp_path / "elsewhere"
+    code, _, err = run_cli(capsys, "extract", str(FIXTURE), "--out", str(out), "--scenarios-dir",
+                           str(scen), "--recordings", "1", "--no-progress", "--controller", "mpc")
+    assert code == 0, err
+    assert not (out / "scenarios").exists() and len(list(scen.glob("cutin_*.yaml"))) >= 1
+    assert all("controller: mpc" in p.read_text() for p in scen.glob("*.yaml"))
+    out2 = tmp_path / "out2"
+    assert run_cli(capsys, "extract", str(FIXTURE), "--out", str(out2), "--no-scenarios",
+                   "--no-progress")[0] == 0
+    assert (out2 / "events.csv").is_file() and not (out2 / "scenarios").exists()
