@@ -91,12 +91,16 @@ def read_meta_info(path: Path) -> dict:
     return {"id": int(df["id"][0]), "frameRate": int(df["frameRate"][0])}
 
 
-def baseline_detect(folder: Path, rid: int, crit: CutinCriteria) -> list[tuple[int, int, int]]:
-    """Per-track Python loop with the same rules as mil.cutin.detect_cutins."""
+def baseline_read(folder: Path, rid: int) -> tuple[list[dict], dict, dict]:
     files = highd.recording_files(folder, rid)
-    tracks = read_track_csv(files["tracks"])
-    static = read_static_info(files["tracksMeta"])
-    meta = read_meta_info(files["recordingMeta"])
+    return (read_track_csv(files["tracks"]), read_static_info(files["tracksMeta"]),
+            read_meta_info(files["recordingMeta"]))
+
+
+def baseline_detect(data: tuple[list[dict], dict, dict],
+                    crit: CutinCriteria) -> list[tuple[int, int, int]]:
+    """Per-track Python loop with the same rules as mil.cutin.detect_cutins."""
+    tracks, static, meta = data
     fps = meta["frameRate"]
     by_id = {}
     for t in tracks:  # normalise each track to the direction of travel
@@ -153,11 +157,10 @@ def baseline_detect(folder: Path, rid: int, crit: CutinCriteria) -> list[tuple[i
     return sorted(events)
 
 
-def mil_detect(folder: Path, rid: int, crit: CutinCriteria) -> tuple[list[tuple[int, int, int]], int]:
-    rec = highd.read_recording(folder, rid)
+def mil_detect(rec, crit: CutinCriteria) -> list[tuple[int, int, int]]:
     ev = detect_cutins(rec, crit)
     return sorted(zip(ev.sv_id.tolist(), ev.pv_id.tolist(), ev.lane_change_frame.tolist(),
-                      strict=True)), len(rec.tracks)
+                      strict=True))
 
 
 # ----------------------------------------------------------------------------- main
@@ -200,13 +203,20 @@ def main(argv: list[str] | None = None) -> int:
         if n_rows < MIN_ROWS:
             print(f"warning: fewer than {MIN_ROWS} rows, not a full-size recording "
                   "(use a longer --duration-s)")
-        t_mil, (ev_mil, _) = timed(lambda: mil_detect(folder, rid, crit), args.repeats)
-        t_base, ev_base = timed(lambda: baseline_detect(folder, rid, crit), args.repeats)
-    print(f"{'pipeline':<44} {'median s':>9} {'rows/s':>12}")
-    print(f"{'mil (read_recording + detect_cutins)':<44} {t_mil:9.3f} {n_rows / t_mil:12,.0f}")
-    print(f"{'baseline (highD read_csv.py + per-track loop)':<44} {t_base:9.3f} "
-          f"{n_rows / t_base:12,.0f}")
-    print(f"speed-up mil vs baseline: {t_base / t_mil:.1f}x (target >= 5x); "
+        t_mil_read, rec = timed(lambda: highd.read_recording(folder, rid), args.repeats)
+        t_mil_det, ev_mil = timed(lambda: mil_detect(rec, crit), args.repeats)
+        t_base_read, data = timed(lambda: baseline_read(folder, rid), args.repeats)
+        t_base_det, ev_base = timed(lambda: baseline_detect(data, crit), args.repeats)
+    t_mil, t_base = t_mil_read + t_mil_det, t_base_read + t_base_det
+    print(f"medians of {args.repeats} runs, seconds (rows/s)")
+    print(f"{'stage':<10} {'mil':>22} {'baseline':>22} {'ratio':>7}")
+    for name, a, b in (("read", t_mil_read, t_base_read), ("detect", t_mil_det, t_base_det),
+                       ("total", t_mil, t_base)):
+        print(f"{name:<10} {a:9.3f} ({n_rows / a:10,.0f}) {b:9.3f} ({n_rows / b:10,.0f}) "
+              f"{b / a:6.1f}x")
+    print("mil: highd.read_recording (validated, normalised) + cutin.detect_cutins; baseline: "
+          "highD read_csv.py (pandas + groupby into per-track dicts) + per-track Python loop")
+    print(f"speed-up of the whole pipeline: {t_base / t_mil:.1f}x (target >= 5x); "
           f"mil full recording: {t_mil:.2f} s (target < 5 s)")
     print(f"events: mil {len(ev_mil)}, baseline {len(ev_base)}, identical: {ev_mil == ev_base}")
     return 0
