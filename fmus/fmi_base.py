@@ -18,7 +18,6 @@ import math
 from collections.abc import Iterable, Mapping
 from xml.etree.ElementTree import Element, SubElement
 
-import numpy as np
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real
 
@@ -105,19 +104,28 @@ def complete_model_description(
     return root
 
 
+def _numpy():
+    """numpy, imported only when a state holds arrays: the plant FMU does not need numpy
+    at all, which keeps it loadable in C hosts where numpy's finalisation misbehaves."""
+    import sys
+
+    return sys.modules.get("numpy")
+
+
 def _to_jsonable(value):
-    if isinstance(value, np.ndarray):
+    np = _numpy()
+    if np is not None and isinstance(value, np.ndarray):
         return {"__ndarray__": [_float_or_str(x) for x in value.ravel().tolist()],
                 "dtype": str(value.dtype), "shape": list(value.shape)}
     if isinstance(value, dict):
         return {"__dict__": [[k, _to_jsonable(v)] for k, v in value.items()]}
     if isinstance(value, (list, tuple)):
         return [_to_jsonable(v) for v in value]
-    if isinstance(value, (bool, np.bool_)):
+    if isinstance(value, bool) or (np is not None and isinstance(value, np.bool_)):
         return bool(value)
-    if isinstance(value, (int, np.integer)):
+    if isinstance(value, int) or (np is not None and isinstance(value, np.integer)):
         return int(value)
-    if isinstance(value, (float, np.floating)):
+    if isinstance(value, float) or (np is not None and isinstance(value, np.floating)):
         return _float_or_str(float(value))
     if value is None or isinstance(value, str):
         return value
@@ -136,6 +144,8 @@ def _from_jsonable(value):
         if "__ndarray__" in value:
             flat = [float(x["__float__"]) if isinstance(x, dict) else x
                     for x in value["__ndarray__"]]
+            import numpy as np
+
             return np.array(flat, dtype=value["dtype"]).reshape(value["shape"])
         if "__dict__" in value:
             return {k: _from_jsonable(v) for k, v in value["__dict__"]}
@@ -285,6 +295,22 @@ def fmi_entry(method):
             raise
 
     return entry
+
+
+def release(slave) -> None:
+    """fmi2Terminate: drop the core and break the slave's reference cycles now.
+
+    pythonfmu's variable getters close over the slave, so a slave is only freed by the
+    garbage collector; in a C host that runs at ``Py_Finalize`` when the FMU library is
+    unloaded, after extension modules (CasADi, numpy) are half torn down, and crashes
+    the host at exit. Freeing everything while the interpreter is intact avoids that.
+    """
+    import gc
+
+    slave._core = None
+    slave._decl = None
+    slave.vars.clear()
+    gc.collect()
 
 
 def log_error(slave, exc: BaseException) -> None:

@@ -177,6 +177,10 @@ class MilController(Fmi2Slave):
 
     # -- FMU state --------------------------------------------------------------------------
     @fmi_base.fmi_entry
+    def terminate(self):
+        fmi_base.release(self)
+
+    @fmi_base.fmi_entry
     def _get_fmu_state(self):
         d = self._decl
         self._ensure_core()

@@ -183,6 +183,10 @@ class MilPlant(Fmi2Slave):
 
     # -- FMU state (the whole state, not only the registered variables) ---------------------
     @fmi_base.fmi_entry
+    def terminate(self):
+        fmi_base.release(self)
+
+    @fmi_base.fmi_entry
     def _get_fmu_state(self):
         d = self._decl
         return {"vars": d.values(d.parameters + d.inputs), "core": self._core.get_state(),

@@ -100,6 +100,10 @@ class MilPredictor(Fmi2Slave):
         return True
 
     @fmi_base.fmi_entry
+    def terminate(self):
+        fmi_base.release(self)
+
+    @fmi_base.fmi_entry
     def _get_fmu_state(self):
         return {"vars": self._decl.values(self._decl.inputs), "core": self._core.get_state(),
                 "a_pred_next": self.a_pred_next, "pred": self._pred.copy()}

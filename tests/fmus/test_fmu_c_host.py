@@ -1,0 +1,91 @@
+"""The FMUs in a C host (tests/fmus/c_host/fmu_host.c, compiled here with the system C
+compiler) with libpython preloaded: the way fmusim, OMSimulator or any C importer loads a
+pythonfmu FMU (docs/fmus.md)."""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sysconfig
+import zipfile
+from pathlib import Path
+
+import fmpy
+import numpy as np
+import pytest
+from fmpy import read_model_description
+
+from fmus.controller.controller_core import MpcController
+from fmus.plant.plant_core import Plant
+from fmus.predictor.predictor_core import LstmPredictor
+
+HERE = Path(__file__).parent
+CC = shutil.which("cc") or shutil.which("gcc")
+pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler")
+
+
+@pytest.fixture(scope="module")
+def host(tmp_path_factory) -> Path:
+    exe = tmp_path_factory.mktemp("c_host") / "fmu_host"
+    include = Path(fmpy.__file__).parent / "c-code"
+    subprocess.run([CC, "-O1", "-o", str(exe), str(HERE / "c_host" / "fmu_host.c"),
+                    f"-I{include}", "-ldl"], check=True)
+    return exe
+
+
+def _run(host, fmu, tmp_path, steps, args):
+    unzip = tmp_path / fmu.stem
+    with zipfile.ZipFile(fmu) as zf:
+        zf.extractall(unzip)
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    argv = [str(host), str(unzip), md.coSimulation.modelIdentifier, md.guid, str(steps), "0.04"]
+    for a in args:
+        kind, rest = a.split(":", 1)
+        name, _, value = rest.partition("=")
+        argv.append(f"{kind}:{vr[name]}" + (f"={value}" if value else ""))
+    libpython = os.path.join(sysconfig.get_config_var("LIBDIR"),
+                             sysconfig.get_config_var("LDLIBRARY"))
+    env = dict(os.environ, LD_PRELOAD=libpython,
+               PYTHONPATH=sysconfig.get_paths()["purelib"])
+    proc = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=120)
+    rows = np.array([[float(x) for x in line.split()] for line in proc.stdout.splitlines()])
+    return proc, rows
+
+
+def test_plant_in_c_host(host, fmu_paths, tmp_path):
+    proc, rows = _run(host, fmu_paths["plant"], tmp_path, 25,
+                      ["init:v0_mps=30", "in:a_cmd_mps2=-2", "out:x_m", "out:v_mps"])
+    assert proc.returncode == 0, proc.stderr
+    plant = Plant(v0_mps=30.0)
+    expected = []
+    for _ in range(25):
+        plant.step(-2.0, 0.04)
+        expected.append((plant.x_m, plant.v_mps))
+    np.testing.assert_allclose(rows, expected, rtol=1e-12)
+
+
+def test_controller_in_c_host(host, fmu_paths, tmp_path):
+    inputs = {"gap_m": 15.0, "v_rel_mps": -3.0, "v_mps": 30.0, "a_mps2": 0.0}
+    proc, rows = _run(host, fmu_paths["controller"], tmp_path, 10,
+                      [f"in:{k}={v}" for k, v in inputs.items()] + ["inb:has_target=1",
+                                                                    "out:a_cmd_mps2"])
+    assert proc.returncode == 0, proc.stderr
+    ctl = MpcController()
+    expected = [ctl.step(*inputs.values(), True, None, 0.04).a_cmd_mps2 for _ in range(10)]
+    np.testing.assert_allclose(rows[:, 0], expected, rtol=1e-9)
+
+
+def test_predictor_in_c_host(host, fmu_paths, predictor_resources, tmp_path):
+    raw = {"x_sv_m": 0.0, "v_sv_mps": 30.0, "a_sv_mps2": 0.0, "x_pv_m": 20.0,
+           "v_pv_mps": 27.0, "d_m": 15.0}
+    proc, rows = _run(host, fmu_paths["predictor"], tmp_path, 5,
+                      [f"in:{k}={v}" for k, v in raw.items()] + ["out:a_pred_next",
+                                                                 "out:a_pred_30"])
+    core = LstmPredictor.load(predictor_resources)
+    expected = [core.step(raw)[[0, -1]] for _ in range(5)]
+    np.testing.assert_allclose(rows, expected, atol=1e-5)
+    # Known gap (docs/fmus.md): after the last FMI call, at process exit, numpy's bundled
+    # libgfortran finaliser can abort once pythonfmu has run Py_Finalize; the results are
+    # complete and flushed by then.
+    assert proc.returncode in (0, -6), proc.stderr
