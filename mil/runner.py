@@ -212,7 +212,8 @@ def run_jobs(jobs: list[Job], *, workers: int | None = None, scheduler: str | No
              progress: bool = True) -> tuple[list[dict], bool]:
     """Run every job; returns (results in job order, interrupted?).
 
-    ``workers``: local processes (default: all cores; 1 runs in this process).
+    ``workers``: local worker processes (default: all cores); 0 runs the jobs in this
+    process (no isolation: a crash or Ctrl-C reaches the models).
     ``scheduler``: address of a Dask scheduler (``tcp://host:8786``) to run on instead.
     """
     from tqdm import tqdm
@@ -232,7 +233,7 @@ def run_jobs(jobs: list[Job], *, workers: int | None = None, scheduler: str | No
         with stop.on_sigint():
             if scheduler:
                 _run_dask(jobs, scheduler, done, stop)
-            elif (workers or default_workers()) <= 1 or len(jobs) <= 1:
+            elif workers == 0:  # in this process (debugging, benchmarks)
                 for job in jobs:
                     r = None if stop.is_set() else run_job(job)
                     if r is None:
@@ -250,9 +251,12 @@ def run_jobs(jobs: list[Job], *, workers: int | None = None, scheduler: str | No
 class _StopFlag:
     """Ctrl-C asks the run to stop: finished results are kept, nothing new is started.
 
-    The FMUs run Python code in this interpreter (pythonfmu), where a KeyboardInterrupt
-    would be swallowed as an FMU error; so SIGINT only sets this flag, checked between
-    runs (and between steps by :mod:`mil.master`). A second Ctrl-C raises at once.
+    Ctrl-C must not reach the models: the FMUs run Python code in the interpreter that
+    hosts them (pythonfmu), where a KeyboardInterrupt becomes an FMU error, and OSQP
+    catches SIGINT itself and fails the solve. So the simulations run in worker processes
+    in their own process group (the terminal's Ctrl-C does not reach them), and in this
+    process SIGINT only sets this flag: the first stops the run (the workers are
+    terminated, finished results kept), a second one raises KeyboardInterrupt.
     """
 
     def __init__(self):
@@ -261,7 +265,10 @@ class _StopFlag:
         self._event = threading.Event()
 
     def set(self) -> None:
+        from mil import master
+
         self._event.set()
+        master.request_stop()  # in-process runs (workers=0) stop between steps
 
     def is_set(self) -> bool:
         return self._event.is_set()
@@ -274,7 +281,7 @@ class _StopFlag:
         from mil import master
 
         @contextlib.contextmanager
-        def handler():
+        def guard():
             if threading.current_thread() is not threading.main_thread():
                 yield
                 return
@@ -283,7 +290,6 @@ class _StopFlag:
                 if self.is_set():
                     raise KeyboardInterrupt
                 self.set()
-                master.request_stop()
 
             previous = signal.signal(signal.SIGINT, on_int)
             try:
@@ -292,7 +298,7 @@ class _StopFlag:
                 signal.signal(signal.SIGINT, previous)
                 master.clear_stop()
 
-        return handler()
+        return guard()
 
 
 def _crash_result(job: Job, message: str) -> dict:
@@ -310,10 +316,11 @@ def _crash_result(job: Job, message: str) -> dict:
     }
 
 
-def _ignore_sigint() -> None:
+def _worker_init() -> None:
     """Worker initializer: Ctrl-C is the parent's to handle (it stops the workers)."""
     import signal
 
+    os.setpgrp()  # the terminal's Ctrl-C goes to the foreground group, not to us
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
@@ -337,7 +344,7 @@ def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],
     pending, isolate = list(jobs), False
     while pending:
         pool = ProcessPoolExecutor(max_workers=1 if isolate else min(workers, len(pending)),
-                                   mp_context=ctx, initializer=_ignore_sigint)
+                                   mp_context=ctx, initializer=_worker_init)
         futures = [(pool.submit(run_job, job), job) for job in pending]
         job_of = {fut: job for fut, job in futures}
         reported: set[int] = set()

@@ -14,7 +14,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="report folder (default: reports/run-<UTC time>)")
     parser.add_argument("-j", "--jobs", type=int, default=None, metavar="N",
-                        help="worker processes (default: all cores; 1: in this process)")
+                        help="worker processes (default: all cores)")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786")
     parser.add_argument("--fmu-dir", metavar="DIR", default="build/fmus",
