@@ -23,8 +23,10 @@ from mil.synth_traffic import DT_S, TrafficConfig, TrafficLog, TrafficSim
 FRAME_RATE_HZ = 25.0
 #: Vehicles per hour and direction of the --density presets. "dense" gives a
 #: full-size recording (about 350,000 track rows for 900 s on 3+3 lanes, like highD's).
-DENSITY_FLOW_VEH_PER_H = {"light": 800.0, "medium": 1500.0, "dense": 1900.0}
+DENSITY_FLOW_VEH_PER_H = {"light": 800.0, "medium": 1500.0, "dense": 2000.0}
 INJECTED_CUTINS_FILE = "injected_cutins.csv"
+#: Injections that were started but fail a guarantee: neither positives nor ordinary.
+REJECTED_CUTINS_FILE = "injected_cutins_rejected.csv"
 INJECTED_COLUMNS = ("recording_id", "sv_id", "pv_id", "lane_change_frame")
 
 # What a recorded injected cut-in satisfies in the written data (docs/highd.md).
@@ -92,6 +94,7 @@ class SyntheticRecording:
     tracks_meta: pd.DataFrame
     recording_meta: dict
     injected_cutins: pd.DataFrame  # INJECTED_COLUMNS, verified against the tracks
+    rejected_cutins: pd.DataFrame  # started injections that failed a check, with reason
     stats: dict = field(default_factory=dict)
 
 
@@ -318,20 +321,23 @@ def assemble_recording(recording_id: int, log: TrafficLog, tcfg: TrafficConfig,
         "upper_lane_markings": upper,
         "lower_lane_markings": lower,
     }
-    truth, reasons = _verify_cutins(recording_id, log, uid_to_id, tracks, starts, ends,
-                                    lane_id)
+    truth, rejected = _verify_cutins(recording_id, log, uid_to_id, tracks, starts, ends,
+                                     lane_id)
     stats = dict(log.stats)
     stats.update({"rows": len(tracks), "vehicles": len(tracks_meta),
-                  "cutins_recorded": len(truth)})
-    for k, val in reasons.items():
-        stats[f"cutins_rejected_{k}"] = val
-    return SyntheticRecording(recording_id, tracks, tracks_meta, recording_meta, truth, stats)
+                  "cutins_recorded": len(truth), "cutins_rejected": len(rejected)})
+    return SyntheticRecording(recording_id, tracks, tracks_meta, recording_meta, truth,
+                              rejected, stats)
 
 
 def _verify_cutins(recording_id: int, log: TrafficLog, uid_to_id: np.ndarray,
                    tracks: pd.DataFrame, starts: np.ndarray, ends: np.ndarray,
-                   lane_id: np.ndarray) -> tuple[pd.DataFrame, dict[str, int]]:
-    """Keep the injected cut-ins that hold in the written data (docs/highd.md)."""
+                   lane_id: np.ndarray) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Split the started injections into those that hold in the written data and the rest.
+
+    Returns (recorded, rejected); rejected has a ``reason`` column and
+    ``lane_change_frame`` 0 where the PV never entered the SV's lane while both were seen.
+    """
     frame = tracks["frame"].to_numpy()
     prec = tracks["preceding_id"].to_numpy()
     thw = tracks["thw"].to_numpy()
@@ -342,58 +348,50 @@ def _verify_cutins(recording_id: int, log: TrafficLog, uid_to_id: np.ndarray,
     before = int(round(CUTIN_SV_OBSERVED_BEFORE_S * FRAME_RATE_HZ))
     after = int(round(CUTIN_SV_OBSERVED_AFTER_S * FRAME_RATE_HZ))
     precede = int(round(CUTIN_PV_PRECEDES_FOR_S * FRAME_RATE_HZ))
-    rows, reasons = [], {}
+    rows, rejected = [], []
 
-    def reject(reason: str) -> None:
-        reasons[reason] = reasons.get(reason, 0) + 1
+    def check(sv_id: int, pv_id: int) -> tuple[int, str]:
+        if sv_id == 0 or pv_id == 0 or sv_id not in id_start or pv_id not in id_start:
+            return 0, "not_observed"
+        s0, s1 = id_start[sv_id]
+        p0, p1 = id_start[pv_id]
+        # The lane change frame: first frame the PV's laneId equals the SV's.
+        pv_frames = frame[p0:p1]
+        sv_first, sv_last = frame[s0], frame[s1 - 1]
+        pr = np.flatnonzero((pv_frames >= sv_first) & (pv_frames <= sv_last)) + p0
+        if len(pr) < 2:
+            return 0, "not_observed"
+        same = lane_id[pr] == lane_id[s0 + (frame[pr] - sv_first)]
+        enter = np.flatnonzero(same[1:] & ~same[:-1]) + 1
+        if len(enter) == 0:
+            return 0, "no_lane_change"
+        lc_frame = int(frame[pr[enter[0]]])
+        r_sv = s0 + (lc_frame - sv_first)
+        if lc_frame - before < sv_first or lc_frame + after > sv_last:
+            return lc_frame, "sv_not_observed_in_window"
+        if np.any(lane_id[r_sv - before:r_sv + after + 1] != lane_id[r_sv]):
+            return lc_frame, "sv_changed_lane"
+        if np.any(prec[r_sv:r_sv + precede + 1] != pv_id):
+            return lc_frame, "pv_not_preceding"
+        if not (0 < thw[r_sv] <= CUTIN_MAX_THW_S):
+            return lc_frame, "thw_too_large"
+        if (sign[r_sv] * acc[r_sv:r_sv + after + 1]).min() > -CUTIN_MIN_SV_DECEL_MPS2:
+            return lc_frame, "sv_did_not_brake"
+        return lc_frame, ""
 
     for c in log.cutins:
         if not c.started_lateral:
             continue
         sv_id = int(uid_to_id[c.sv_uid]) if c.sv_uid < len(uid_to_id) else 0
         pv_id = int(uid_to_id[c.pv_uid]) if c.pv_uid < len(uid_to_id) else 0
-        if sv_id == 0 or pv_id == 0 or sv_id not in id_start or pv_id not in id_start:
-            reject("not_observed")
-            continue
-        s0, s1 = id_start[sv_id]
-        p0, p1 = id_start[pv_id]
-        # PV's lane change frame into the SV's lane: first frame its laneId equals the SV's.
-        pv_frames = frame[p0:p1]
-        sv_first, sv_last = frame[s0], frame[s1 - 1]
-        common = (pv_frames >= sv_first) & (pv_frames <= sv_last)
-        pr = np.flatnonzero(common) + p0
-        if len(pr) < 2:
-            reject("not_observed")
-            continue
-        sv_rows = s0 + (frame[pr] - sv_first)
-        same = lane_id[pr] == lane_id[sv_rows]
-        enter = np.flatnonzero(same[1:] & ~same[:-1]) + 1
-        if len(enter) == 0:
-            reject("no_lane_change")
-            continue
-        k = enter[0]
-        lc_frame = int(frame[pr[k]])
-        r_sv = s0 + (lc_frame - sv_first)
-        if lc_frame - before < sv_first or lc_frame + after > sv_last:
-            reject("sv_not_observed_in_window")
-            continue
-        win = slice(r_sv - before, r_sv + after + 1)
-        if np.any(lane_id[win] != lane_id[r_sv]):
-            reject("sv_changed_lane")
-            continue
-        if np.any(prec[r_sv:r_sv + precede + 1] != pv_id):
-            reject("pv_not_preceding")
-            continue
-        if not (0 < thw[r_sv] <= CUTIN_MAX_THW_S):
-            reject("thw_too_large")
-            continue
-        a_sv = sign[r_sv] * acc[r_sv:r_sv + after + 1]
-        if a_sv.min() > -CUTIN_MIN_SV_DECEL_MPS2:
-            reject("sv_did_not_brake")
-            continue
-        rows.append((recording_id, sv_id, pv_id, lc_frame))
+        lc_frame, reason = check(sv_id, pv_id)
+        if reason:
+            rejected.append((recording_id, sv_id, pv_id, lc_frame, reason))
+        else:
+            rows.append((recording_id, sv_id, pv_id, lc_frame))
     truth = pd.DataFrame(rows, columns=list(INJECTED_COLUMNS)).astype(np.int64)
-    return truth, reasons
+    rej = pd.DataFrame(rejected, columns=[*INJECTED_COLUMNS, "reason"])
+    return truth, rej
 
 
 # ---------------------------------------------------------------------------- many
@@ -411,26 +409,36 @@ def synthesize(out_dir: str | Path, config: SynthConfig, progress: bool = True) 
     from tqdm import tqdm
 
     ids = list(range(config.first_id, config.first_id + config.recordings))
-    truths, stats = [], {}
+    truths, rejects, stats = [], [], {}
     out_dir.mkdir(parents=True, exist_ok=True)
     for rid in tqdm(ids, desc="mil synth", unit="rec", disable=not progress):
         rec = generate_recording(rid, config)
         highd.write_recording(out_dir, rid, rec.tracks, rec.tracks_meta, rec.recording_meta)
         truths.append(rec.injected_cutins)
+        rejects.append(rec.rejected_cutins)
         stats[rid] = rec.stats
-    truth = pd.concat(truths, ignore_index=True) if truths else pd.DataFrame(
-        columns=list(INJECTED_COLUMNS))
+    truth = _write_table(out_dir / INJECTED_CUTINS_FILE, truths, ids, list(INJECTED_COLUMNS))
+    _write_table(out_dir / REJECTED_CUTINS_FILE, rejects, ids, [*INJECTED_COLUMNS, "reason"])
     path = out_dir / INJECTED_CUTINS_FILE
-    if path.exists() and config.first_id > 1:
-        # Appending recordings to an existing folder: keep the other recordings' rows.
-        old = pd.read_csv(path)
-        old = old[~old["recording_id"].isin(ids)]
-        truth = pd.concat([old, truth], ignore_index=True).sort_values(list(INJECTED_COLUMNS))
-    tmp = path.with_name(path.name + ".tmp")
-    truth.to_csv(tmp, index=False, lineterminator="\n")
-    os.replace(tmp, path)
     return {"out_dir": out_dir, "recording_ids": ids, "injected_cutins": path,
             "n_cutins": int(len(truth)), "stats": stats}
+
+
+def _write_table(path: Path, parts: list[pd.DataFrame], ids: list[int],
+                 columns: list[str]) -> pd.DataFrame:
+    """Write per-recording rows; rows of other recordings already in the file are kept."""
+    parts = [p for p in parts if len(p)]
+    table = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=columns)
+    if path.exists():
+        old = pd.read_csv(path)
+        if list(old.columns) == columns:
+            old = old[~old["recording_id"].isin(ids)]
+            table = pd.concat([old, table], ignore_index=True) if len(old) else table
+    table = table[columns].sort_values(["recording_id", "lane_change_frame", "sv_id"])
+    tmp = path.with_name(path.name + ".tmp")
+    table.to_csv(tmp, index=False, lineterminator="\n")
+    os.replace(tmp, path)
+    return table
 
 
 def config_with(config: SynthConfig, **changes) -> SynthConfig:

@@ -267,19 +267,26 @@ class TrafficSim:
         return key[order], veh[order]
 
     @staticmethod
-    def _lookup(keys, vehs, group, s, ahead: bool) -> np.ndarray:
-        """Nearest entry ahead (or behind) of position s in lane-group ``group``; -1 if none."""
+    def _lookup(keys, vehs, group, s, ahead: bool, exclude=None) -> np.ndarray:
+        """Nearest entry ahead (or behind) of position s in lane-group ``group``; -1 if none.
+
+        ``exclude`` (row per query) skips the querying vehicle's own entry, which can sit on
+        the other side of ``s`` once positions have advanced within the step.
+        """
         q = group * _KEY_SCALE + (s + _KEY_OFFSET)
+        if not len(keys):
+            return np.full(len(q), -1)
         if ahead:
             p = np.searchsorted(keys, q, side="right")
         else:
             p = np.searchsorted(keys, q, side="left") - 1
-        pc = np.clip(p, 0, max(len(keys) - 1, 0))
-        valid = (p >= 0) & (p < len(keys))
-        if len(keys):
-            valid &= np.floor(keys[pc] / _KEY_SCALE) == group
-            return np.where(valid, vehs[pc], -1)
-        return np.full(len(q), -1)
+        if exclude is not None:
+            pc = np.clip(p, 0, len(keys) - 1)
+            own = (p >= 0) & (p < len(keys)) & (vehs[pc] == exclude)
+            p = np.where(own, p + (1 if ahead else -1), p)
+        pc = np.clip(p, 0, len(keys) - 1)
+        valid = (p >= 0) & (p < len(keys)) & (np.floor(keys[pc] / _KEY_SCALE) == group)
+        return np.where(valid, vehs[pc], -1)
 
     def _idm(self, idx: np.ndarray, leader: np.ndarray) -> np.ndarray:
         """Car-following acceleration of vehicles ``idx`` behind ``leader`` (-1: none)."""
@@ -320,6 +327,8 @@ class TrafficSim:
         vis_k, vis_v = self._sorted_entries(np.r_[idx, has_sec], np.r_[kc, sec[has_sec]],
                                             dirn, s)
         lc_idx = np.flatnonzero(b["lc"])
+        # (one entry per vehicle and lane: the target lane only where not already present)
+        lc_idx = lc_idx[(i["lc_to"][lc_idx] != kc[lc_idx]) & (i["lc_to"][lc_idx] != sec[lc_idx])]
         res_k, res_v = self._sorted_entries(np.r_[idx, has_sec, lc_idx],
                                             np.r_[kc, sec[has_sec], i["lc_to"][lc_idx]], dirn, s)
         prim_k, prim_v = self._sorted_entries(idx, kc, dirn, s)
@@ -371,7 +380,7 @@ class TrafficSim:
             v_new = np.where(clamp, np.minimum(v_new, f["v"][lp]), v_new)
         f["s"], f["v"], f["a"] = s_new, v_new, a_new
 
-        self._lateral(kc, prim_k, prim_v)
+        self._lateral(kc, res_k, res_v)
         self._lane_change_decisions(kc, res_k, res_v)
         self._cutins(kc, res_k, res_v)
         # Lateral wander within the lane: a damped oscillator driven by white noise, so
@@ -422,7 +431,7 @@ class TrafficSim:
         self.b["plan"][r] = False
         self.abuf[r, :] = self.f["a"][r]
 
-    def _lateral(self, kc, prim_k, prim_v) -> None:
+    def _lateral(self, kc, res_k, res_v) -> None:
         cfg, f, i, b, t = self.cfg, self.f, self.i, self.b, self.t
         W = cfg.lane_width_m
         lc = np.flatnonzero(b["lc"])
@@ -435,7 +444,9 @@ class TrafficSim:
             b["lc"][done] = False
             f["cooldown"][done] = t + self.rng.uniform(8.0, 20.0, len(done))
         # Ordinary changes: abort before committing if the follower in the target lane
-        # would have a THW below the guarantee when the centre crosses the marking.
+        # would have a THW below the guarantee when the centre crosses the marking, or the
+        # gap ahead closes. Reservations count: a car changing into the same lane from the
+        # other side is a follower / leader too.
         chk = lc[(p < 1.0) & ~b["lc_committed"][lc] & ~b["lc_cutin"][lc]]
         if len(chk) == 0:
             return
@@ -449,7 +460,9 @@ class TrafficSim:
         if len(test) == 0:
             return
         grp = i["dirn"][test] * 16 + i["lc_to"][test]
-        fol = self._lookup(prim_k, prim_v, grp, f["s"][test], ahead=False)
+        fol = self._lookup(res_k, res_v, grp, f["s"][test], ahead=False, exclude=test)
+        lead = self._lookup(res_k, res_v, grp, f["s"][test], ahead=True, exclude=test)
+        own_gap = self._gap(test, lead)
         has = fol >= 0
         fj = np.where(has, fol, 0)
         gap = f["s"][test] - f["length"][test] / 2 - f["s"][fj] - f["length"][fj] / 2
@@ -458,6 +471,7 @@ class TrafficSim:
         v_f = np.maximum(f["v"][fj], 1.0)
         pred = gap + (f["v"][test] - f["v"][fj]) * t_to
         bad = has & ((gap < 1.3 * v_f) | (pred < cfg.min_thw_at_crossing_s * v_f))
+        bad |= own_gap < np.maximum(0.5 * f["v"][test], 5.0)
         for r in test[bad]:
             pr = float(np.clip((t - f["lc_t0"][r]) / f["lc_T"][r], 0, 1))
             vy = float(_hermite_rate(f["lc_y0"][r], f["lc_vy0"][r], f["lc_y1"][r],
@@ -480,11 +494,11 @@ class TrafficSim:
             return
         s, grp = f["s"][cand], i["dirn"][cand] * 16
         k = kc[cand]
-        a_cur = self._idm(cand, self._lookup(res_k, res_v, grp + k, s, True))
+        a_cur = self._idm(cand, self._lookup(res_k, res_v, grp + k, s, True, exclude=cand))
         kl = np.minimum(k + 1, n_l)
         kr = np.maximum(k - 1, 1)
-        lead_l = self._lookup(res_k, res_v, grp + kl, s, True)
-        lead_r = self._lookup(res_k, res_v, grp + kr, s, True)
+        lead_l = self._lookup(res_k, res_v, grp + kl, s, True, exclude=cand)
+        lead_r = self._lookup(res_k, res_v, grp + kr, s, True, exclude=cand)
         a_l = self._idm(cand, lead_l)
         a_r = self._idm(cand, lead_r)
         truck = b["truck"][cand]
@@ -497,7 +511,7 @@ class TrafficSim:
             return
         c, tk = cand[go], target[go]
         lead = np.where(want_l[go], lead_l[go], lead_r[go])
-        fol = self._lookup(res_k, res_v, i["dirn"][c] * 16 + tk, f["s"][c], False)
+        fol = self._lookup(res_k, res_v, i["dirn"][c] * 16 + tk, f["s"][c], False, exclude=c)
         v = f["v"][c]
         T_lat = self.rng.uniform(*cfg.lc_duration_s, len(c))
         own_gap = self._gap(c, lead)
@@ -578,7 +592,8 @@ class TrafficSim:
             k_sv = int(kc[sv])
             lanes = [k for k in (k_sv - 1, k_sv + 1) if 1 <= k <= n_l]
             grp = i["dirn"][sv] * 16
-            lead = self._lookup(res_k, res_v, np.array([grp + k_sv]), np.array([s_sv]), True)[0]
+            lead = self._lookup(res_k, res_v, np.array([grp + k_sv]), np.array([s_sv]), True,
+                                exclude=np.array([sv]))[0]
             if lead >= 0:
                 room = self._gap(np.array([sv]), np.array([lead]))[0]
                 if room < thw * v_sv + 5.2 + max(12.0, 0.6 * v_sv):
@@ -614,7 +629,7 @@ class TrafficSim:
         """THW and relative speed at the crossing such that the SV must brake clearly.
 
         Rejection sampling: the SV's car-following response (the same model that drives
-        it) to the PV at that state is a deceleration of at least 1.2 m/s^2, and the TTC is at least 2 s (a cut-in a
+        it) to the PV at that state is a deceleration of at least 1.5 m/s^2, and the TTC is at least 2 s (a cut-in a
         competent driver can still handle; UN R157 treats shorter ones as unavoidable).
         """
         cfg, f, rng = self.cfg, self.f, self.rng
@@ -627,7 +642,7 @@ class TrafficSim:
             if dv < 0 and gap / -dv < 2.0:
                 continue
             acc = float(eidm_accel(v, v0, T, a, b, s0, gap, v + dv, 0.0, True))
-            if acc <= -1.2:
+            if acc <= -1.5:
                 return thw, dv
         return None, 0.0
 
@@ -649,11 +664,12 @@ class TrafficSim:
                 s_lead_end = f["s"][lead] + f["v"][lead] * tau - f["length"][lead] / 2
                 if s_lead_end - s_pv_end - f["length"][pv] / 2 < max(0.6 * v_end, 8.0):
                     continue
-            # SV inside the segment from 2.5 s before to 3.5 s after the crossing.
+            # SV inside the segment from 3 s before to 4.5 s after the crossing (the
+            # guarantee is 2 s / 3 s; the margin absorbs speed changes meanwhile).
             s_cross = f["s"][sv] + v_sv * tau
-            if s_cross - v_sv * 2.5 - L_sv / 2 < x0 + 3.0:
+            if s_cross - v_sv * 3.0 - L_sv / 2 < x0 + 3.0:
                 continue
-            if s_cross + v_sv * 3.5 + L_sv / 2 > x1 - 3.0:
+            if s_cross + v_sv * 4.5 + L_sv / 2 > x1 - 3.0:
                 return None
             g_star = thw * v_sv
             dg, dr = g_star - g0 - r0 * tau, dv - r0

@@ -40,17 +40,28 @@ def predictor_available() -> bool:
 
 @functools.cache
 def built_fmus() -> dict[str, Path]:
-    """The FMUs, built once per test process (cached by content hash in a temp folder)."""
-    from fmus.build import FMU_NAMES, build_all_results
+    """The three FMUs, built once per test process into a temp folder.
+
+    The predictor gets the shipped trained weights when they exist, else untrained ones of
+    the same shapes (fmus.predictor.predictor_core.write_random_resources), so these tests
+    do not depend on training having run.
+    """
+    from fmus.build import build_all
+    from fmus.predictor.predictor_core import write_random_resources
 
     out = Path(tempfile.mkdtemp(prefix="mil-test-fmus-"))
-    names = [n for n in FMU_NAMES if n != "predictor" or predictor_available()]
-    return {r.name: r.path for r in build_all_results(out, names=names)}
+    resources = None
+    if not predictor_available():
+        resources = write_random_resources(out / "untrained_predictor", seed=3)
+    return build_all(out, predictor_resources=resources)
+
+
+def fmu_dir() -> Path:
+    return next(iter(built_fmus().values())).parent
 
 
 def systems_available() -> list[str]:
-    """Shipped systems whose FMUs can be built here (the LSTM ones need trained weights)."""
-    return ["mpc", "human"] + (["lstm", "lstm_mpc"] if predictor_available() else [])
+    return ["mpc", "lstm", "lstm_mpc", "human"]
 
 
 def make_cutin(folder: Path, name: str, *, gap_at_lc_m: float = 15.0, v_sv_mps: float = 28.0,

@@ -64,7 +64,7 @@ def test_shipped_scenarios_with_every_shipped_system(tmp_path, fmu_dir):
     copy_shipped(scen, 2)
     systems = systems_available()
     out = tmp_path / "report"
-    args = [str(scen / "*.yaml"), "--out", str(out), "-j", "2", "--fmu-dir", str(fmu_dir),
+    args = [str(scen / "*.yaml"), "--out", str(out), "-j", "2", "--fmus", str(fmu_dir),
             "--no-progress"]
     for name in systems:
         args += ["--system", name]
@@ -104,7 +104,7 @@ def test_failing_criterion_is_reported_as_fail(tmp_path, fmu_dir):
     make_cutin(tmp_path, "cutin_gentle", gap_at_lc_m=25.0, v_sv_mps=26.0, v_pv_mps=27.0)
     out = tmp_path / "report"
     code = main(["run", str(tmp_path / "cutin_*.yaml"), "--system", "mpc", "--out", str(out),
-                 "-j", "1", "--fmu-dir", str(fmu_dir), "--no-progress"])
+                 "-j", "1", "--fmus", str(fmu_dir), "--no-progress"])
     assert code == EXIT_FAIL
     by = {r["scenario"]: r for r in results(out)["results"]}
     assert by["cutin_gentle"]["status"] == "PASS"
@@ -141,7 +141,7 @@ def test_one_fmu_error_is_an_error_while_the_others_pass(tmp_path, fmu_dir):
                cutin={"plant_tau_s": 0.0})  # the plant FMU refuses tau_s = 0
     out = tmp_path / "report"
     proc = mil("run", str(scen), "--system", str(system), "--out", str(out), "-j", "2",
-               "--fmu-dir", str(fmu_dir), "--no-progress")
+               "--fmus", str(fmu_dir), "--no-progress")
     assert proc.returncode == EXIT_ERROR, proc.stderr
     by = {r["scenario"]: r for r in results(out)["results"]}
     assert by["cutin_ok_0"]["status"] == by["cutin_ok_1"]["status"] == "PASS"
@@ -162,7 +162,7 @@ def test_ctrl_c_leaves_a_valid_partial_report(tmp_path, fmu_dir):
     out = tmp_path / "report"
     proc = subprocess.Popen(
         [sys.executable, "-m", "mil.cli", "run", str(scen), "--system", "mpc", "--out",
-         str(out), "-j", "1", "--fmu-dir", str(fmu_dir), "--no-progress"],
+         str(out), "-j", "1", "--fmus", str(fmu_dir), "--no-progress"],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     pages = out / "scenarios"
     deadline = time.monotonic() + 120
@@ -185,7 +185,7 @@ def test_a_crashing_worker_costs_only_its_own_scenario(tmp_path, fmu_dir):
     for k in range(4):
         make_cutin(tmp_path, f"cutin_{k}", gap_at_lc_m=25.0 + k, v_sv_mps=26.0, v_pv_mps=27.0)
     plan = prepare([str(tmp_path / "*.yaml")], systems=["mpc"], out_dir=tmp_path / "report",
-                   fmu_dir=fmu_dir)
+                   fmu_paths=built_fmus())
     plan.jobs[1].crash = CrashOnUnpickle()  # the worker dies as it receives this job
     summary = execute(plan, workers=2, progress=False)
     assert summary.exit_code == EXIT_ERROR
@@ -204,7 +204,7 @@ def test_two_runs_give_identical_metrics(tmp_path, fmu_dir):
     for run in ("a", "b"):
         out = tmp_path / run
         code = main(["run", str(tmp_path / "*.yaml"), "--system", "mpc", "--system", "human",
-                     "--out", str(out), "-j", "2", "--fmu-dir", str(fmu_dir), "--no-progress"])
+                     "--out", str(out), "-j", "2", "--fmus", str(fmu_dir), "--no-progress"])
         assert code in (EXIT_OK, EXIT_FAIL)
         docs.append(results(out))
     a, b = ([(r["scenario"], r["system"], r["status"], r["metrics"], r["verdicts"])
@@ -222,7 +222,7 @@ def test_runs_on_a_dask_cluster(tmp_path, fmu_dir):
                       dashboard_address=None) as cluster:
         out = tmp_path / "report"
         proc = mil("run", str(tmp_path / "*.yaml"), "--system", "mpc", "--out", str(out),
-                   "--scheduler", cluster.scheduler_address, "--fmu-dir", str(fmu_dir),
+                   "--scheduler", cluster.scheduler_address, "--fmus", str(fmu_dir),
                    "--no-progress")
         assert proc.returncode == EXIT_FAIL, proc.stderr
         by = {r["scenario"]: r for r in results(out)["results"]}
@@ -289,7 +289,7 @@ def test_malformed_scenarios_exit_2_name_file_and_field_and_write_nothing(tmp_pa
     expected[bad_dir / "not_yaml.yaml"] = ""
     assert len(expected) >= 10
     out = tmp_path / "report"
-    code = main(["run", str(good), str(bad_dir / "*.yaml"), "--out", str(out), "--fmu-dir",
+    code = main(["run", str(good), str(bad_dir / "*.yaml"), "--out", str(out), "--fmus",
                  str(fmu_dir), "--no-progress"])
     err = capsys.readouterr().err
     assert code == EXIT_BAD_INPUT
@@ -310,7 +310,7 @@ def test_malformed_system_files_exit_2_naming_file_and_field(tmp_path, fmu_dir, 
     out = tmp_path / "report"
     for system in MALFORMED_SYSTEMS:
         code = main(["run", str(good), "--system", str(system), "--out", str(out),
-                     "--fmu-dir", str(fmu_dir), "--no-progress"])
+                     "--fmus", str(fmu_dir), "--no-progress"])
         err = capsys.readouterr().err
         assert code == EXIT_BAD_INPUT, system.name
         assert f"{system}: " in err, err
@@ -323,7 +323,7 @@ def test_unresolvable_scenario_reference_is_bad_input(tmp_path, fmu_dir, capsys)
     system = _mpc_with_tau_from_scenario(tmp_path)
     out = tmp_path / "report"
     code = main(["run", str(scenario), "--system", str(system), "--out", str(out),
-                 "--fmu-dir", str(fmu_dir), "--no-progress"])
+                 "--fmus", str(fmu_dir), "--no-progress"])
     err = capsys.readouterr().err
     assert code == EXIT_BAD_INPUT and not out.exists()
     assert f"{system}: fmus.plant.parameters.tau_s: scenario.cutin.plant_tau_s" in err

@@ -18,7 +18,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786")
     parser.add_argument("--fmu-dir", metavar="DIR", default="build/fmus",
-                        help="where the FMUs are built/cached (default: build/fmus)")
+                        help="where the FMUs are built and cached (default: build/fmus)")
+    parser.add_argument("--fmus", metavar="DIR", default=None,
+                        help="use the prebuilt FMUs DIR/<name>.fmu as they are (no build), "
+                             "e.g. your own controller.fmu")
     parser.add_argument("--keep-going", action="store_true",
                         help="run the valid scenarios even if some files are malformed (they "
                              "are reported as input errors, exit code 2)")
@@ -27,12 +30,19 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     import sys
+    from pathlib import Path
 
     from mil.errors import InputError
     from mil.runner import verify
 
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"must be ≥ 1, got {args.jobs}", field="-j")
+    fmu_paths = None
+    if args.fmus:
+        folder = Path(args.fmus)
+        fmu_paths = {p.stem: p for p in sorted(folder.glob("*.fmu"))}
+        if not fmu_paths:
+            raise InputError("no .fmu files in this folder", file=str(folder), field="--fmus")
     summary = verify(
         args.patterns,
         systems=args.system,
@@ -40,6 +50,7 @@ def run(args) -> int:
         workers=args.jobs,
         scheduler=args.scheduler,
         fmu_dir=args.fmu_dir,
+        fmu_paths=fmu_paths,
         keep_going=args.keep_going,
         progress=not args.no_progress,
         command=["mil", *sys.argv[1:]] if sys.argv and "mil" in sys.argv[0] else ["mil", "run"],
