@@ -91,6 +91,27 @@ def _median_us(samples) -> float:
     return float(np.median(samples) * 1e6)
 
 
+BLOCK = 100  # steps per block; FMU and core blocks alternate over the same inputs
+
+
+def _timed_blocks(n, fmu_step, core_step) -> dict:
+    """Time fmu_step(k) and core_step(k) for k = 0..n-1 in alternating blocks, so that both
+    run under the same machine load, each with its own warm caches."""
+    t_fmu, t_core = np.zeros(n), np.zeros(n)
+    clock = time.perf_counter
+    for start in range(0, n, BLOCK):
+        ks = range(start, min(n, start + BLOCK))
+        for k in ks:
+            t0 = clock()
+            fmu_step(k)
+            t_fmu[k] = clock() - t0
+        for k in ks:
+            t0 = clock()
+            core_step(k)
+            t_core[k] = clock() - t0
+    return {"fmu": t_fmu, "core": t_core}
+
+
 def bench_plant(path: Path, steps: int) -> dict:
     fmu = FmpyFmu(path, "plant")
     inputs = ["a_cmd_mps2", "leader_x_m", "leader_v_mps", "leader_length_m", "pv_x_m",
@@ -100,25 +121,28 @@ def bench_plant(path: Path, steps: int) -> dict:
     r_in, b_in = fmu.port(inputs, "Real"), fmu.port(inputs, "Boolean")
     r_out, b_out = fmu.port(outputs, "Real"), fmu.port(outputs, "Boolean")
     core = Plant(PlantParams(), 0.0, 25.0, 0.0)
-    t_core, t_fmu = [], []
+    seq = []
     for k in range(steps):
         t = k * DT
-        u = -1.0 * np.sin(0.5 * t)
-        leader = (80.0 + 24.0 * t, 24.0, 4.4, True)
-        pv = (30.0 + 25.0 * t, 25.0, 4.1, t > 2.0)
+        seq.append((-1.0 * np.sin(0.5 * t), (80.0 + 24.0 * t, 24.0, 4.4, True),
+                    (30.0 + 25.0 * t, 25.0, 4.1, t > 2.0)))
+
+    def fmu_step(k):
+        u, leader, pv = seq[k]
         r_in[1][:] = [u, *leader[:3], *pv[:3]]
         b_in[1][:] = [leader[3], pv[3]]
-        t0 = time.perf_counter()
-        s = core.sense(leader, pv)
-        _ = (core.x_m, core.v_mps, core.a_mps2, s, bumper_distance_m(core.x_m, 4.6, pv[0], pv[2]))
-        core.step(u, DT, leader, pv)
-        t1 = time.perf_counter()
         fmu.exchange(r_in, b_in, r_out, b_out)
-        t2 = time.perf_counter()
-        t_core.append(t1 - t0)
-        t_fmu.append(t2 - t1)
+
+    def core_step(k):  # the same work: read the sensor (all outputs), then step
+        u, leader, pv = seq[k]
+        s = core.sense(leader, pv)
+        _ = (core.x_m, core.v_mps, core.a_mps2, s, core.collided,
+             bumper_distance_m(core.x_m, 4.6, pv[0], pv[2]))
+        core.step(u, DT, leader, pv)
+
+    result = _timed_blocks(steps, fmu_step, core_step)
     fmu.close()
-    return {"core": t_core, "fmu": t_fmu}
+    return result
 
 
 def bench_controller(path: Path, steps: int) -> dict:
@@ -128,35 +152,37 @@ def bench_controller(path: Path, steps: int) -> dict:
     outputs = ["a_cmd_mps2", "solve_time_s", "fallback", "solver_status"]
     r_in, b_in = fmu.port(inputs, "Real"), fmu.port(inputs, "Boolean")
     r_out, b_out, i_out = (fmu.port(outputs, k) for k in ("Real", "Boolean", "Integer"))
-    core = MpcController()
-    plant = Plant(v0_mps=30.0)
-    t_core, t_fmu, solve_core, solve_fmu_all = [], [], [], []
+    # inputs: closed loop of a reference controller core with the plant, a cut-in every 20 s
+    ref_ctl, plant, seq = MpcController(), Plant(v0_mps=30.0), []
     x_pv = 2.3 + 15.0 + 2.05
     for k in range(steps):
         vehicle = (x_pv, 27.0, 4.1, (k % 500) > 25)
         s = plant.sense(None, vehicle)
-        state = [s.gap_m, s.v_rel_mps, plant.v_mps, plant.a_mps2]
-        r_in[1][:] = state + [0.0] * 30
-        b_in[1][0] = s.has_target
-        t0 = time.perf_counter()
-        r = core.step(*state, s.has_target, None, DT)
-        t1 = time.perf_counter()
-        fmu.exchange(r_in, b_in, r_out, b_out, i_out)
-        t2 = time.perf_counter()
-        a_cmd_fmu, solve_fmu = r_out[1][0], r_out[1][1]
-        if abs(a_cmd_fmu - r.a_cmd_mps2) > 1e-9 * max(1.0, abs(r.a_cmd_mps2)):
-            raise RuntimeError(f"controller FMU and core differ at step {k}")
-        t_core.append(t1 - t0)
-        t_fmu.append(t2 - t1)
-        solve_core.append(r.solve_time_s)
-        solve_fmu_all.append(solve_fmu)
-        plant.step(r.a_cmd_mps2, DT, None, vehicle)
+        seq.append((s.gap_m, s.v_rel_mps, plant.v_mps, plant.a_mps2, s.has_target))
+        plant.step(ref_ctl.step(*seq[-1], None, DT).a_cmd_mps2, DT, None, vehicle)
         x_pv += 27.0 * DT
-        if k % 500 == 499:  # a new cut-in every 20 s
-            plant = Plant(v0_mps=30.0)
-            x_pv = 2.3 + 15.0 + 2.05
+        if k % 500 == 499:
+            plant, x_pv = Plant(v0_mps=30.0), 2.3 + 15.0 + 2.05
+    core = MpcController()
+    cmd_fmu, cmd_core = np.zeros(steps), np.zeros(steps)
+    solve_fmu, solve_core = np.zeros(steps), np.zeros(steps)
+
+    def fmu_step(k):
+        r_in[1][:4] = seq[k][:4]
+        b_in[1][0] = seq[k][4]
+        fmu.exchange(r_in, b_in, r_out, b_out, i_out)
+        cmd_fmu[k], solve_fmu[k] = r_out[1][0], r_out[1][1]
+
+    def core_step(k):
+        r = core.step(*seq[k], None, DT)
+        cmd_core[k], solve_core[k] = r.a_cmd_mps2, r.solve_time_s
+
+    result = _timed_blocks(steps, fmu_step, core_step)
     fmu.close()
-    return {"core": t_core, "fmu": t_fmu, "solve": solve_core, "solve_fmu": solve_fmu_all}
+    if np.max(np.abs(cmd_fmu - cmd_core)) > 1e-9:
+        raise RuntimeError("controller FMU and core commands differ")
+    result.update(solve_fmu=solve_fmu, solve=solve_core)
+    return result
 
 
 def bench_predictor(path: Path, resources: Path, steps: int) -> dict:
@@ -166,25 +192,24 @@ def bench_predictor(path: Path, resources: Path, steps: int) -> dict:
     r_in, b_in = fmu.port(inputs, "Real"), fmu.port(inputs, "Boolean")
     r_out, b_out = fmu.port(outputs, "Real"), fmu.port(outputs, "Boolean")
     core = LstmPredictor.load(resources)
-    grid_index = [core.horizon_s.index(round(0.1 * k, 1)) for k in range(1, 31)] \
-        if all(round(0.1 * k, 1) in core.horizon_s for k in range(1, 31)) else None
-    t_core, t_fmu = [], []
+    grid = 0.1 * np.arange(1, 31)
+    seq = []
     for k in range(steps):
         t = (k % 200) * DT
-        raw = {"x_sv_m": 30.0 * t, "v_sv_mps": 30.0, "a_sv_mps2": -0.3, "x_pv_m": 15 + 27.0 * t,
-               "v_pv_mps": 27.0, "d_m": 15.0 - 3.0 * t}
-        r_in[1][:] = list(raw.values())
-        t0 = time.perf_counter()
-        p = core.step(raw)
-        _ = p[grid_index] if grid_index is not None else np.interp(
-            0.1 * np.arange(1, 31), core.horizon_s, p)
-        t1 = time.perf_counter()
+        seq.append({"x_sv_m": 30.0 * t, "v_sv_mps": 30.0, "a_sv_mps2": -0.3,
+                    "x_pv_m": 15 + 27.0 * t, "v_pv_mps": 27.0, "d_m": 15.0 - 3.0 * t})
+
+    def fmu_step(k):
+        r_in[1][:] = list(seq[k].values())
         fmu.exchange(r_in, b_in, r_out, b_out)
-        t2 = time.perf_counter()
-        t_core.append(t1 - t0)
-        t_fmu.append(t2 - t1)
+
+    def core_step(k):  # prediction plus the mapping onto the MPC grid, as the FMU does
+        p = core.step(seq[k])
+        _ = np.interp(grid, core.horizon_s, p)
+
+    result = _timed_blocks(steps, fmu_step, core_step)
     fmu.close()
-    return {"core": t_core, "fmu": t_fmu}
+    return result
 
 
 # -- MPC over scenarios --------------------------------------------------------------------
@@ -192,10 +217,15 @@ def _scenario_cases(pattern: str):
     """(name, sv init, per-step leader/pv tuples) from shipped scenarios, or a synthetic grid."""
     files = sorted(glob.glob(str(ROOT / pattern))) or sorted(glob.glob(pattern))
     if files:
+        from mil.errors import MilError
         from mil.scenario import load_scenario
 
         for f in files:
-            sc = load_scenario(f)
+            try:
+                sc = load_scenario(f)
+            except MilError as exc:  # e.g. being regenerated right now
+                print(f"  (skipped {f}: {str(exc).splitlines()[-1].strip()})")
+                continue
             tr = sc.trajectory
             n = len(tr)
             leader_len = sc.leader.length_m if sc.leader is not None else 4.5
@@ -271,18 +301,18 @@ def main(argv=None) -> int:
         }
         print(f"per step (median of {args.steps}; FMU: fmpy's FMI functions with prepared "
               "buffers, set inputs + doStep + get outputs; core: in-process on the same "
-              "inputs, interleaved):")
+              f"inputs; alternating blocks of {BLOCK} steps):")
         print(f"  {'FMU':<11} {'core us':>9} {'FMU us':>9} {'ratio':>7} {'FMI overhead us':>16}")
         for name, r in results.items():
             core_us, fmu_us = _median_us(r["core"]), _median_us(r["fmu"])
-            diff = np.array(r["fmu"]) - np.array(r["core"])
+            overhead = fmu_us - core_us
             note = ""
-            if name == "controller":  # the two QPs differ in timing noise: compare the rest
-                diff = (np.array(r["fmu"]) - np.array(r["solve_fmu"])) \
-                    - (np.array(r["core"]) - np.array(r["solve"]))
-                note = "  (without the QP solve itself)"
+            if name == "controller":  # QP times vary more than the overhead: subtract them
+                overhead = _median_us(r["fmu"] - r["solve_fmu"]) \
+                    - _median_us(r["core"] - r["solve"])
+                note = "  (medians of step minus its QP solve)"
             print(f"  {name:<11} {core_us:9.1f} {fmu_us:9.1f} {fmu_us / core_us:7.2f} "
-                  f"{float(np.median(diff)) * 1e6:16.1f}{note}")
+                  f"{overhead:16.1f}{note}")
         print("  targets: FMI overhead <= 30 us per FMU; predictor <= 200 us per step\n")
 
         p = MpcParams()

@@ -303,14 +303,13 @@ def release(slave) -> None:
     pythonfmu's variable getters close over the slave, so a slave is only freed by the
     garbage collector; in a C host that runs at ``Py_Finalize`` when the FMU library is
     unloaded, after extension modules (CasADi, numpy) are half torn down, and crashes
-    the host at exit. Freeing everything while the interpreter is intact avoids that.
+    the host at exit. Without the getters and declarations nothing refers back to the
+    slave, so fmi2FreeInstance frees it (and its core) at once, while the interpreter is
+    intact.
     """
-    import gc
-
     slave._core = None
     slave._decl = None
     slave.vars.clear()
-    gc.collect()
 
 
 def log_error(slave, exc: BaseException) -> None:
