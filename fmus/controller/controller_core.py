@@ -247,6 +247,12 @@ class MpcController:
         self._res = np.zeros(2 * nz + row)
         self._buffers: dict[tuple[bool, bool], tuple] = {}
 
+    def prepare(self, use_ref: bool = False) -> None:
+        """Build the solver calls of both target modes now (about 7 ms each), so that the
+        first step after a cut-in does not pay for it; otherwise they are built on first use."""
+        for has_target in (True, False):
+            self._solve_function(has_target, use_ref)
+
     def _solve_function(self, has_target: bool, use_ref: bool):
         """Buffered solver call for a mode (H is constant per mode, A for all)."""
         key = (has_target, use_ref)

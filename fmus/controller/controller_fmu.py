@@ -156,6 +156,7 @@ class MilController(Fmi2Slave):
     @fmi_base.fmi_entry
     def exit_initialization_mode(self):
         self._ensure_core()
+        self._core.prepare(bool(self.use_ref))
         self._initialized = True
 
     @fmi_base.fmi_entry
