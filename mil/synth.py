@@ -23,7 +23,7 @@ from mil.synth_traffic import DT_S, TrafficConfig, TrafficLog, TrafficSim
 FRAME_RATE_HZ = 25.0
 #: Vehicles per hour and direction of the --density presets. "dense" gives a
 #: full-size recording (about 350,000 track rows for 900 s on 3+3 lanes, like highD's).
-DENSITY_FLOW_VEH_PER_H = {"light": 800.0, "medium": 1500.0, "dense": 2000.0}
+DENSITY_FLOW_VEH_PER_H = {"light": 800.0, "medium": 1500.0, "dense": 2100.0}
 INJECTED_CUTINS_FILE = "injected_cutins.csv"
 #: Injections that were started but fail a guarantee: neither positives nor ordinary.
 REJECTED_CUTINS_FILE = "injected_cutins_rejected.csv"

@@ -257,7 +257,8 @@ class TrafficSim:
 
     def _centre_lane(self, y_total: np.ndarray) -> np.ndarray:
         n = self.cfg.lanes_per_direction
-        return np.clip(np.floor(y_total / self.cfg.lane_width_m).astype(np.int64) + 1, 1, n)
+        k = np.floor(y_total / self.cfg.lane_width_m).astype(np.int64) + 1
+        return np.minimum(np.maximum(k, 1), n)
 
     @staticmethod
     def _sorted_entries(veh: np.ndarray, lane: np.ndarray, dirn: np.ndarray, s: np.ndarray):
@@ -280,11 +281,12 @@ class TrafficSim:
             p = np.searchsorted(keys, q, side="right")
         else:
             p = np.searchsorted(keys, q, side="left") - 1
+        top = len(keys) - 1
         if exclude is not None:
-            pc = np.clip(p, 0, len(keys) - 1)
-            own = (p >= 0) & (p < len(keys)) & (vehs[pc] == exclude)
+            pc = np.minimum(np.maximum(p, 0), top)  # (np.clip is slow on small arrays)
+            own = (p >= 0) & (p <= top) & (vehs[pc] == exclude)
             p = np.where(own, p + (1 if ahead else -1), p)
-        pc = np.clip(p, 0, len(keys) - 1)
+        pc = np.minimum(np.maximum(p, 0), top)
         valid = (p >= 0) & (p < len(keys)) & (np.floor(keys[pc] / _KEY_SCALE) == group)
         return np.where(valid, vehs[pc], -1)
 

@@ -19,7 +19,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--cutin-rate", type=float, default=120.0, metavar="PER_HOUR",
                         help="injected aggressive cut-ins per hour and recording (default 120)")
     parser.add_argument("--density", default="medium", metavar="light|medium|dense",
-                        help="traffic preset: 800 / 1500 / 2000 vehicles per hour and "
+                        help="traffic preset: 800 / 1500 / 2100 vehicles per hour and "
                              "direction; dense gives ~350,000 rows in 900 s (default medium)")
     parser.add_argument("--flow-vph", type=float, default=None, metavar="VEH_PER_H",
                         help="vehicles per hour and direction (overrides --density)")
