@@ -322,6 +322,10 @@ def _worker_init() -> None:
 
     os.setpgrp()  # the terminal's Ctrl-C goes to the foreground group, not to us
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # One process per core: BLAS thread pools inside each worker would only oversubscribe
+    # the cores (set before numpy is imported here, unless the user chose otherwise).
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
 
 
 def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],
@@ -569,13 +573,31 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
                         {n: fmu_hashes[n] for n in needed[name]}))
     out = Path(out_dir) if out_dir else _default_out_dir()
     used = sorted({n for ns in needed.values() for n in ns})
+    fmu_info = {n: {"path": str(fmu_paths[n]), "sha256": fmu_hashes[n]} for n in used}
+    predictor_meta = _predictor_meta(fmu_paths["predictor"]) if "predictor" in used else {}
+    if predictor_meta:
+        fmu_info["predictor"]["model"] = predictor_meta
     info = RunInfo(
         name=out.name, command=command or ["mil", "run", *map(str, patterns)],
         systems={s.name: {"path": str(s.path), "sha256": file_sha256(Path(s.path)),
                           "description": s.description} for s in loaded.values()},
-        fmus={n: {"path": str(fmu_paths[n]), "sha256": fmu_hashes[n]} for n in used},
+        fmus=fmu_info, seed=int(predictor_meta.get("seed", 0)),
         input_errors=input_errors, planned=len(jobs))
     return Plan(jobs, info, out, input_errors)
+
+
+def _predictor_meta(path: Path) -> dict:
+    """Provenance of the predictor's weights (resources/lstm/meta.json inside the FMU)."""
+    import json
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            meta = json.loads(z.read("resources/lstm/meta.json"))
+    except (KeyError, OSError, ValueError, zipfile.BadZipFile):
+        return {}
+    keep = ("architecture", "seed", "data_hash", "trained", "sample_time_s", "history")
+    return {k: meta[k] for k in keep if k in meta}
 
 
 def _build_fmus(out_dir: Path, names: set[str]) -> dict[str, Path]:

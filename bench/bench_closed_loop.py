@@ -1,0 +1,113 @@
+"""Closed-loop speed: FMU loop vs in-process cores, and sweep scaling 1 vs 2 workers.
+
+    python bench/bench_closed_loop.py [--scenario FILE] [--repeat 5] [--sweep 12]
+
+1. Real-time factor (simulated s per wall s) of one scenario through the FMUs (mil.master,
+   fmpy) against the same loop calling the cores in-process (mil.master.run_in_process:
+   the same schedule, the same code inside the FMUs, no FMI), per shipped system, medians
+   of ``--repeat`` runs side by side. Targets: FMU loop ≥ 0.7× the in-process speed and
+   ≥ 50× real time with the MPC.
+2. Sweep throughput (runs per wall s) of ``--sweep`` scenario runs with 1 and 2 worker
+   processes (mil.runner.run_jobs, worker start-up included). Target: ≥ 1.7× with 2.
+
+The predictor uses the shipped weights (fmus/predictor/resources) when they exist, else
+untrained weights of the same shapes (same cost per step).
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+def build_fmus(out: Path) -> tuple[dict[str, Path], str]:
+    from fmus.build import DEFAULT_PREDICTOR_RESOURCES, PREDICTOR_RESOURCE_FILES, build_all
+    from fmus.predictor.predictor_core import write_random_resources
+
+    trained = all((DEFAULT_PREDICTOR_RESOURCES / f).is_file() for f in PREDICTOR_RESOURCE_FILES)
+    resources = None if trained else write_random_resources(out / "untrained", seed=3)
+    return build_all(out, predictor_resources=resources), "trained" if trained else "untrained"
+
+
+def realtime_factors(scenario_path: Path, fmus: dict[str, Path], repeat: int) -> None:
+    from mil.master import CoSimulation
+    from mil.scenario import load_scenario
+    from mil.system import SHIPPED_SYSTEMS, load_system
+
+    sc = load_scenario(scenario_path)
+    print(f"\n1. one scenario: {sc.name} ({sc.duration_s:g} s at {sc.step_size_s:g} s steps), "
+          f"median of {repeat}")
+    print(f"{'system':10} {'FMU loop RTF':>13} {'in-process RTF':>15} {'FMU/in-process':>15}")
+    for name in SHIPPED_SYSTEMS:
+        binding = CoSimulation(load_system(name), fmus).bind(sc)
+        binding.simulate()  # warm-up: extraction, library loading, solver set-up
+        binding.run_in_process()
+        fmu_s, core_s = [], []
+        for _ in range(repeat):  # interleaved, so both see the same machine load
+            t0 = time.perf_counter()
+            r = binding.simulate()
+            fmu_s.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            binding.run_in_process()
+            core_s.append(time.perf_counter() - t0)
+            if r.status != "ok":
+                raise SystemExit(f"{name}: {r.message}")
+        sim_s = binding.n_steps * binding.h
+        f, c = statistics.median(fmu_s), statistics.median(core_s)
+        print(f"{name:10} {sim_s / f:12.1f}x {sim_s / c:14.1f}x {c / f:14.2f}x")
+
+
+def sweep(scenarios: list[Path], fmus: dict[str, Path], runs: int, repeat: int) -> None:
+    from mil.runner import prepare, run_jobs
+
+    paths = [str(p) for p in scenarios]
+    plan = prepare(paths, systems=["mpc"], fmu_paths=fmus,
+                   out_dir=Path(tempfile.mkdtemp(prefix="mil-bench-")))
+    jobs = (plan.jobs * (runs // len(plan.jobs) + 1))[:runs]
+    for k, job in enumerate(jobs):  # distinct indices: each is its own run
+        jobs[k] = type(job)(**{**job.__dict__, "index": k})
+    sim_s = sum(j.scenario.duration_s for j in jobs)
+    print(f"\n2. sweep: {runs} runs of the mpc system ({sim_s:.0f} simulated s), "
+          f"median of {repeat}, worker start-up included")
+    times = {1: [], 2: []}
+    for _ in range(repeat):
+        for workers in (1, 2):
+            t0 = time.perf_counter()
+            results, _ = run_jobs(jobs, workers=workers, progress=False)
+            times[workers].append(time.perf_counter() - t0)
+            bad = [r for r in results if r["status"] == "ERROR"]
+            if bad:
+                raise SystemExit(f"error: {bad[0]['message']}")
+    t1, t2 = statistics.median(times[1]), statistics.median(times[2])
+    print(f"{'workers':>8} {'wall s':>8} {'runs/s':>8}")
+    print(f"{1:>8} {t1:8.2f} {runs / t1:8.2f}")
+    print(f"{2:>8} {t2:8.2f} {runs / t2:8.2f}")
+    print(f"scaling 2 vs 1 workers: {t1 / t2:.2f}x")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", type=Path, default=None,
+                        help="scenario for part 1 (default: the first shipped one)")
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--sweep", type=int, default=12, help="runs in the sweep (part 2)")
+    parser.add_argument("--sweep-repeat", type=int, default=3)
+    args = parser.parse_args()
+    shipped = sorted((ROOT / "scenarios").glob("*.yaml"))
+    if not shipped and args.scenario is None:
+        raise SystemExit("no scenarios in scenarios/; pass --scenario FILE")
+    fmus, weights = build_fmus(Path(tempfile.mkdtemp(prefix="mil-bench-fmus-")))
+    print(f"predictor weights: {weights}")
+    realtime_factors(args.scenario or shipped[0], fmus, args.repeat)
+    sweep(shipped[: max(1, min(len(shipped), args.sweep))] or [args.scenario], fmus,
+          args.sweep, args.sweep_repeat)
+
+
+if __name__ == "__main__":
+    main()
