@@ -182,6 +182,11 @@ class _Slave:
         self.messages: list[tuple[int, str]] = []
         self.callbacks = _shared_callbacks()
         self.instantiated = False
+        # The per-step calls go straight to the library (fmpy's wrapper adds ~2 µs each);
+        # their status is checked by _check like fmpy does.
+        self.raw = {name: self.fmu._functions[name] for name in (
+            "fmi2DoStep", "fmi2SetReal", "fmi2GetReal", "fmi2SetInteger", "fmi2GetInteger",
+            "fmi2SetBoolean", "fmi2GetBoolean")}
 
     def instantiate(self) -> None:
         self.messages.clear()
@@ -463,8 +468,8 @@ class _Binding:
                 t_k = k * self.h
                 for inst in order:  # Jacobi: every FMU steps from the values at t_k
                     current = inst
-                    fmu = slaves[inst].fmu
-                    fmu.fmi2DoStep(fmu.component, t_k, self.h, 1)
+                    s = slaves[inst]
+                    _check("fmi2DoStep", s.raw["fmi2DoStep"](s.fmu.component, t_k, self.h, 1))
                 steps = k + 1
                 exchange(k + 1)
         except _NanOutput as exc:
@@ -511,28 +516,24 @@ class _Binding:
 
     @staticmethod
     def _set_inputs(s: _Slave, ports, vec: np.ndarray) -> None:
-        fmu = s.fmu
+        c, raw = s.fmu.component, s.raw
         for port, idx, typ in ports:
             if typ == "Real":
                 port.np[:] = vec[idx]
-                fmu.fmi2SetReal(fmu.component, port.vr, port.n, port.buf)
+                _check("fmi2SetReal", raw["fmi2SetReal"](c, port.vr, port.n, port.buf))
             elif typ == "Integer":
                 port.np[:] = np.rint(vec[idx])
-                fmu.fmi2SetInteger(fmu.component, port.vr, port.n, port.buf)
+                _check("fmi2SetInteger", raw["fmi2SetInteger"](c, port.vr, port.n, port.buf))
             else:
                 port.np[:] = vec[idx] > 0.5
-                fmu.fmi2SetBoolean(fmu.component, port.vr, port.n, port.buf)
+                _check("fmi2SetBoolean", raw["fmi2SetBoolean"](c, port.vr, port.n, port.buf))
 
     @staticmethod
     def _get_outputs(s: _Slave, ports, vec: np.ndarray) -> None:
-        fmu = s.fmu
+        c, raw = s.fmu.component, s.raw
         for typ, (port, slots) in ports.items():
-            if typ == "Real":
-                fmu.fmi2GetReal(fmu.component, port.vr, port.n, port.buf)
-            elif typ == "Integer":
-                fmu.fmi2GetInteger(fmu.component, port.vr, port.n, port.buf)
-            else:
-                fmu.fmi2GetBoolean(fmu.component, port.vr, port.n, port.buf)
+            name = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger"}.get(typ, "fmi2GetBoolean")
+            _check(name, raw[name](c, port.vr, port.n, port.buf))
             vec[slots] = port.np
 
     @staticmethod
@@ -573,6 +574,14 @@ class _Binding:
                 except ValueError:
                     continue
         return signals
+
+
+def _check(function: str, status: int) -> None:
+    """Raise like fmpy for an Error/Fatal (or illegal) status of a direct FMI call."""
+    if status > 1:
+        from fmpy.fmi1 import FMICallException
+
+        raise FMICallException(function=function, status=status)
 
 
 class _NanOutput(Exception):
