@@ -114,11 +114,15 @@ def acceptance_checks(models: dict) -> list[dict]:
                            "pass": lstm["rmse"]["mean"] < models[other]["rmse"]["mean"]})
     if "constant_accel" in models:
         ca = models["constant_accel"]["rmse_by_horizon_s"]
-        for key, v in lstm["rmse_by_horizon_s"].items():
-            if float(key) >= 1.0 and key in ca:
-                checks.append({"check": f"lstm RMSE < constant_accel RMSE at {key} s",
-                               "lstm": v["mean"], "constant_accel": ca[key]["mean"],
-                               "pass": v["mean"] < ca[key]["mean"]})
+        keys = [k for k in lstm["rmse_by_horizon_s"] if float(k) >= 1.0 and k in ca]
+        if keys:
+            worse = [k for k in keys if not lstm["rmse_by_horizon_s"][k]["mean"] <
+                     ca[k]["mean"]]
+            checks.append({"check": f"lstm RMSE < constant_accel RMSE at every horizon >= 1 s "
+                                    f"({len(keys)} horizons)",
+                           "lstm": {k: lstm["rmse_by_horizon_s"][k]["mean"] for k in keys},
+                           "constant_accel": {k: ca[k]["mean"] for k in keys},
+                           "failing_horizons_s": worse, "pass": not worse})
     return checks
 
 

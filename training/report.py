@@ -27,7 +27,8 @@ def _ticks(lo: float, hi: float, n: int = 5) -> list[float]:
     mag = 10 ** np.floor(np.log10(raw))
     step = min((m * mag for m in (1, 2, 2.5, 5, 10) if m * mag >= raw), default=raw)
     start = np.ceil(lo / step) * step
-    return [float(v) for v in np.arange(start, hi + step * 1e-9, step)]
+    # round() removes float noise; + 0.0 turns -0.0 into 0.0 for the labels.
+    return [round(float(v), 10) + 0.0 for v in np.arange(start, hi + step * 1e-9, step)]
 
 
 def line_chart(series: list[dict], title: str, xlabel: str, ylabel: str,
@@ -62,7 +63,7 @@ def line_chart(series: list[dict], title: str, xlabel: str, ylabel: str,
     for t in _ticks(y0, y1):
         parts.append(f'<line x1="{ml}" x2="{ml + pw}" y1="{sy(t):.1f}" y2="{sy(t):.1f}" '
                      f'stroke="#eee"/><text x="{ml - 4}" y="{sy(t) + 4:.1f}" font-size="10" '
-                     f'text-anchor="end">{t:g}</text>')
+                     f'text-anchor="end">{t + 0.0:g}</text>')
     for t in _ticks(x0, x1):
         parts.append(f'<text x="{sx(t):.1f}" y="{mt + ph + 14}" font-size="10" '
                      f'text-anchor="middle">{t:g}</text>')
@@ -163,7 +164,9 @@ def _table(metrics: dict) -> str:
 def _acceptance(metrics: dict) -> str:
     e = html.escape
     items = [f"<li class='{'pass' if c['pass'] else 'fail'}'>{'PASS' if c['pass'] else 'FAIL'}"
-             f": {e(c['check'])}</li>" for c in metrics["acceptance"]]
+             f": {e(c['check'])}" + (f" (fails at {e(', '.join(c['failing_horizons_s']))} s)"
+                                    if c.get("failing_horizons_s") else "") + "</li>"
+             for c in metrics["acceptance"]]
     items += [f"<li class='fail'>skipped {e(k)}: {e(v)}</li>" for k, v in metrics["skipped"].items()]
     return "<ul>" + "".join(items) + "</ul>"
 
