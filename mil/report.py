@@ -51,6 +51,25 @@ def page_name(scenario: str) -> str:
     return f"{safe}.html"
 
 
+def trace_name(scenario: str, system: str) -> str:
+    """File name of a run's recorded outputs."""
+    return page_name(f"{scenario}.{system}")[: -len(".html")] + ".csv"
+
+
+def trace_csv(outputs: dict) -> str:
+    """Every recorded output of a run as CSV (t_s first, then instance.variable columns)."""
+    import io
+
+    import numpy as np
+
+    names = ["t_s", *sorted(k for k in outputs if k != "t_s")]
+    n = len(outputs["t_s"])
+    table = np.column_stack([np.asarray(outputs[k], dtype=float)[:n] for k in names])
+    buf = io.StringIO()
+    np.savetxt(buf, table, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
+    return buf.getvalue()
+
+
 def atomic_write(path: Path, text: str) -> None:
     """Write via a temporary file and rename: readers never see half a file."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -147,7 +166,7 @@ def summarize(results: list[dict]) -> dict:
 def results_document(info: RunInfo, results: list[dict], state: str) -> dict:
     keep = ("scenario", "system", "status", "message", "scenario_file", "scenario_hash",
             "description", "verdicts", "metrics", "steps", "simulated_s", "wall_s",
-            "sim_wall_s", "worker_pid")
+            "sim_wall_s", "worker_pid", "trace_csv")
     return {
         "schema": RESULTS_SCHEMA,
         "run": {"name": info.name, "state": state, "started_utc": info.started_utc,
@@ -467,8 +486,10 @@ def scenario_html(info: RunInfo, scenario: str, results: list[dict]) -> str:
                          'double-click to reset.</p>')
             parts.append(f'<div class="plots" id="{gid}"></div>')
             groups.append(_plot_group(gid, r))
+        csv = (f' · every output: <a href="{_esc(Path(r["trace_csv"]).name)}">'
+               f'{_esc(Path(r["trace_csv"]).name)}</a>' if r.get("trace_csv") else "")
         parts.append(f"<p class=\"hint\">{r['steps']} steps, {r['simulated_s']:.2f} s simulated "
-                     f"in {r['sim_wall_s']:.2f} s wall.</p>")
+                     f"in {r['sim_wall_s']:.2f} s wall{csv}.</p>")
         if r.get("log"):
             parts.append("<h3>FMU log</h3><pre class=\"log\">"
                          + _esc("\n".join(r["log"])) + "</pre>")
@@ -499,6 +520,11 @@ class ReportWriter:
         self.write_summary("running")
 
     def add(self, result: dict) -> None:
+        outputs = result.pop("outputs", None)
+        if outputs:
+            name = trace_name(result["scenario"], result["system"])
+            atomic_write(self.out / "scenarios" / name, trace_csv(outputs))
+            result["trace_csv"] = f"scenarios/{name}"
         self.results.append(result)
         same = [r for r in self.results if r["scenario"] == result["scenario"]]
         same.sort(key=lambda r: r["system"])

@@ -141,6 +141,7 @@ def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict | None:
         "verdicts": verdicts,
         "metrics": metrics,
         "series": _series_for_plot(trace.signals),
+        "outputs": {"t_s": res.t_s, **res.outputs},  # every output; the report writes a CSV
         "log": res.log[-50:],
         "wall_s": time.perf_counter() - t0,
         "sim_wall_s": res.wall_s,
@@ -494,7 +495,7 @@ class Plan:
 
 
 def prepare(patterns: list[str], *, systems: list[str] | None = None,
-            out_dir: str | Path | None = None, fmu_dir: str | Path = "build/fmus",
+            out_dir: str | Path | None = None, fmu_dir: str | Path | None = None,
             fmu_paths: Mapping[str, str | Path] | None = None, keep_going: bool = False,
             command: list[str] | None = None) -> Plan:
     """Load and check every input, build the FMUs the systems need, plan the jobs.
@@ -536,8 +537,8 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
         raise ValidationError(problems + sys_problems)
 
     if fmu_paths is None:
-        fmu_paths = _build_fmus(Path(fmu_dir), {f.fmu for s in parsed.values()
-                                                for f in s.fmus.values()})
+        fmu_paths = _build_fmus(fmu_dir, {f.fmu for s in parsed.values()
+                                          for f in s.fmus.values()})
     fmu_paths = {k: Path(v) for k, v in fmu_paths.items()}
     interfaces = {n: FmuInterface.read(n, p) for n, p in fmu_paths.items()}
     loaded = {}
@@ -600,12 +601,12 @@ def _predictor_meta(path: Path) -> dict:
     return {k: meta[k] for k in keep if k in meta}
 
 
-def _build_fmus(out_dir: Path, names: set[str]) -> dict[str, Path]:
+def _build_fmus(out_dir: str | Path | None, names: set[str]) -> dict[str, Path]:
     """Build (or reuse, cached by content hash) just the FMUs the systems use."""
     from fmus import build
 
     known = [n for n in build.FMU_NAMES if n in names]
-    results = build.build_all_results(out_dir, names=known)
+    results = build.build_all_results(None if out_dir is None else Path(out_dir), names=known)
     return {r.name: r.path for r in results}
 
 
@@ -635,7 +636,7 @@ def execute(plan: Plan, *, workers: int | None = None, scheduler: str | None = N
 
 def verify(patterns: list[str], *, systems: list[str] | None = None,
            out_dir: str | Path | None = None, workers: int | None = None,
-           scheduler: str | None = None, fmu_dir: str | Path = "build/fmus",
+           scheduler: str | None = None, fmu_dir: str | Path | None = None,
            fmu_paths: Mapping[str, str | Path] | None = None, keep_going: bool = False,
            progress: bool = True, command: list[str] | None = None,
            report_interval_s: float = 2.0) -> RunSummary:

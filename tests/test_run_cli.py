@@ -108,6 +108,10 @@ def test_failing_criterion_is_reported_as_fail(tmp_path, fmu_dir):
     assert code == EXIT_FAIL
     by = {r["scenario"]: r for r in results(out)["results"]}
     assert by["cutin_gentle"]["status"] == "PASS"
+    # every output of every FMU is recorded, one row per communication point
+    csv = (out / by["cutin_gentle"]["trace_csv"]).read_text().splitlines()
+    assert {"t_s", "plant.gap_m", "plant.x_m", "controller.a_cmd_mps2"} <= set(csv[0].split(","))
+    assert len(csv) == 1 + by["cutin_gentle"]["steps"] + 1
     bad = by["cutin_too_aggressive"]
     assert bad["status"] == "FAIL"
     failed = {v["name"] for v in bad["verdicts"] if v["status"] == "FAIL"}

@@ -17,8 +17,9 @@ def add_arguments(parser) -> None:
                         help="worker processes (default: all cores)")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786")
-    parser.add_argument("--fmu-dir", metavar="DIR", default="build/fmus",
-                        help="where the FMUs are built and cached (default: build/fmus)")
+    parser.add_argument("--fmu-dir", metavar="DIR", default=None,
+                        help="where the FMUs are built and cached (default: the build/fmus "
+                             "folder of mil build)")
     parser.add_argument("--fmus", metavar="DIR", default=None,
                         help="use the prebuilt FMUs DIR/<name>.fmu as they are (no build), "
                              "e.g. your own controller.fmu")
