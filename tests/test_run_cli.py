@@ -340,3 +340,19 @@ def test_unknown_pattern_and_system_are_bad_input(tmp_path, fmu_dir, capsys):
     assert main(["run", str(good), "--system", "warp_drive", "--out", str(tmp_path / "r"),
                  "--no-progress"]) == EXIT_BAD_INPUT
     assert "unknown system 'warp_drive'" in capsys.readouterr().err
+
+
+def test_keep_going_runs_the_valid_scenarios_and_lists_the_bad_files(tmp_path, fmu_dir):
+    make_cutin(tmp_path, "cutin_good", gap_at_lc_m=25.0, v_sv_mps=26.0, v_pv_mps=27.0)
+    (tmp_path / "cutin_broken.yaml").write_text("schema: mil.scenario/1\nname: [\n")
+    out = tmp_path / "report"
+    code = main(["run", str(tmp_path / "*.yaml"), "--system", "mpc", "--keep-going", "--out",
+                 str(out), "--fmus", str(fmu_dir), "--no-progress"])
+    assert code == EXIT_BAD_INPUT
+    doc = results(out)
+    assert [r["scenario"] for r in doc["results"]] == ["cutin_good"]
+    assert doc["results"][0]["status"] == "PASS"
+    assert [e["file"] for e in doc["input_errors"]] == [str(tmp_path / "cutin_broken.yaml")]
+    junit = junit_ok(out / "junit.xml")
+    assert junit.find(".//testsuite[@name='mil.input']/testcase/error") is not None
+    assert "Input errors" in (out / "index.html").read_text()
