@@ -444,7 +444,9 @@ class TrafficSim:
         done = lc[p >= 1.0]
         if len(done):
             b["lc"][done] = False
-            f["cooldown"][done] = t + self.rng.uniform(8.0, 20.0, len(done))
+            # Drivers settle before changing again (keeps the lane-change share of vehicles
+            # seen in a 420 m segment near highD's: ~5,600 lane changes for 110,000 vehicles).
+            f["cooldown"][done] = t + self.rng.uniform(20.0, 60.0, len(done))
         # Ordinary changes: abort before committing if the follower in the target lane
         # would have a THW below the guarantee when the centre crosses the marking, or the
         # gap ahead closes. Reservations count: a car changing into the same lane from the
@@ -504,9 +506,9 @@ class TrafficSim:
         a_l = self._idm(cand, lead_l)
         a_r = self._idm(cand, lead_r)
         truck = b["truck"][cand]
-        want_l = (k < n_l) & (a_l - a_cur > np.where(truck, 0.6, 0.3)) \
+        want_l = (k < n_l) & (a_l - a_cur > np.where(truck, 0.8, 0.4)) \
             & (f["v0"][cand] - f["v"][cand] > 1.5) & (~truck | (k == 1))
-        want_r = (k > 1) & (a_r > a_cur - 0.2) & (a_r > -0.5)
+        want_r = (k > 1) & (a_r > a_cur - 0.1) & (a_r > 0.0)
         target = np.where(want_l, kl, np.where(want_r, kr, 0))
         go = np.flatnonzero(target > 0)
         if len(go) == 0:

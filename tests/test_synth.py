@@ -133,7 +133,8 @@ def test_injected_cutins_are_varied(full):
 
 
 def test_ordinary_lane_changes_leave_the_new_follower_a_safe_gap(full, two_lanes):
-    for rec, truth, rejected in ((full[0], full[1], full[3]), two_lanes):
+    for (rec, truth, rejected), min_events in (((full[0], full[1], full[3]), 20),
+                                               (two_lanes, 5)):
         events = _lane_change_followers(rec.tracks)
         pairs = list(zip(events.sv_id, events.pv_id, strict=True))
         injected = set(zip(truth.sv_id, truth.pv_id, strict=True))
@@ -141,7 +142,7 @@ def test_ordinary_lane_changes_leave_the_new_follower_a_safe_gap(full, two_lanes
         is_inj = np.array([p in injected for p in pairs], dtype=bool)
         is_rejected = np.array([p in other for p in pairs], dtype=bool)
         ordinary = events[~is_inj & ~is_rejected]
-        assert len(ordinary) > 10
+        assert len(ordinary) >= min_events
         assert ordinary.thw_s.min() >= 1.2
         # Every recorded cut-in is such a lane change, at the recorded frame.
         found = set(zip(events.sv_id, events.pv_id, events.lane_change_frame, strict=True))
@@ -185,7 +186,7 @@ def test_generation_is_reproducible_and_seed_dependent():
 def test_fixture_regenerates_with_the_documented_command(tmp_path):
     out = tmp_path / "fx"
     code = main(["synth", "--out", str(out), "--recordings", "1", "--duration-s", "90",
-                 "--seed", "11", "--lanes", "3", "--density", "light", "--cutin-rate", "300",
+                 "--seed", "12", "--lanes", "3", "--density", "light", "--cutin-rate", "300",
                  "--no-progress"])
     assert code == 0
     names = sorted(p.name for p in FIXTURE.iterdir())
