@@ -411,14 +411,19 @@ def synthesize(out_dir: str | Path, config: SynthConfig, progress: bool = True) 
     ids = list(range(config.first_id, config.first_id + config.recordings))
     truths, rejects, stats = [], [], {}
     out_dir.mkdir(parents=True, exist_ok=True)
-    for rid in tqdm(ids, desc="mil synth", unit="rec", disable=not progress):
+    truth = pd.DataFrame(columns=list(INJECTED_COLUMNS))
+    for k, rid in enumerate(tqdm(ids, desc="mil synth", unit="rec", disable=not progress)):
         rec = generate_recording(rid, config)
         highd.write_recording(out_dir, rid, rec.tracks, rec.tracks_meta, rec.recording_meta)
         truths.append(rec.injected_cutins)
         rejects.append(rec.rejected_cutins)
         stats[rid] = rec.stats
-    truth = _write_table(out_dir / INJECTED_CUTINS_FILE, truths, ids, list(INJECTED_COLUMNS))
-    _write_table(out_dir / REJECTED_CUTINS_FILE, rejects, ids, [*INJECTED_COLUMNS, "reason"])
+        # Ground truth after every recording: an interrupted run leaves a consistent folder.
+        done = ids[:k + 1]
+        truth = _write_table(out_dir / INJECTED_CUTINS_FILE, truths, done,
+                             list(INJECTED_COLUMNS))
+        _write_table(out_dir / REJECTED_CUTINS_FILE, rejects, done,
+                     [*INJECTED_COLUMNS, "reason"])
     path = out_dir / INJECTED_CUTINS_FILE
     return {"out_dir": out_dir, "recording_ids": ids, "injected_cutins": path,
             "n_cutins": int(len(truth)), "stats": stats}

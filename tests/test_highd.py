@@ -393,3 +393,13 @@ def test_read_recordings_collects_problems_of_all_recordings(tmp_path):
     with pytest.raises(ValidationError) as info:
         highd.read_recordings(tmp_path, progress=False)
     assert [Path(p.file).name for p in info.value.problems] == ["02_tracksMeta.csv"]
+
+
+def test_column_order_extra_columns_and_row_order_do_not_matter(bad):
+    folder, files = bad
+    reference = highd.read_recording(FIXTURE, 1).tracks
+    df = pd.read_csv(files["tracks"])
+    df["note"] = "extra"
+    df = df[list(reversed(df.columns))].sample(frac=1.0, random_state=0)
+    df.to_csv(files["tracks"], index=False)
+    pd.testing.assert_frame_equal(highd.read_recording(folder, 1).tracks, reference)
