@@ -367,7 +367,7 @@ def read_recording(path: str | Path, recording_id: int | None = None) -> Recordi
             problems.append(Problem(str(files["tracks"]), "laneId", "outside the lane markings",
                                     f"1..{n_lane_ids} (areas between the recordingMeta lane "
                                     "markings, outer areas and median included)",
-                                    _line_list(np.flatnonzero(bad))))
+                                    _line_list(np.sort(tracks.index.to_numpy()[bad]))))
     if problems:
         raise ValidationError(problems)
     return _normalise(rid, folder, files, tracks, vehicles, rec_meta)
@@ -534,7 +534,7 @@ def _validate_tracks(df: pd.DataFrame | None, path: Path,
                                 _line_list(np.flatnonzero(df[c].to_numpy() < 0))))
     # Parsed: later checks (tracksMeta consistency) still run on it and add their problems.
     if order is not None:
-        df = df.iloc[order].reset_index(drop=True)
+        df = df.iloc[order]  # the index keeps the file rows, for line numbers below
     return df
 
 
@@ -547,10 +547,11 @@ def _cross_check(tracks: pd.DataFrame, vehicles: pd.DataFrame, files: dict[str, 
     counts = np.diff(np.r_[starts, len(ids)])
     first = tracks["frame"].to_numpy()[starts]
     last = tracks["frame"].to_numpy()[np.r_[starts[1:], len(ids)] - 1]
+    file_rows = tracks.index.to_numpy()
     meta_ids = vehicles["id"].to_numpy()
     unknown = ~np.isin(track_ids, meta_ids)
     if unknown.any():
-        rows = starts[unknown]
+        rows = np.sort(file_rows[starts[unknown]])
         problems.append(Problem(name_t, "id",
                                 f"vehicle {int(track_ids[unknown][0])} not in tracksMeta",
                                 f"every vehicle listed in {Path(name_m).name}", _line_list(rows)))
@@ -559,6 +560,20 @@ def _cross_check(tracks: pd.DataFrame, vehicles: pd.DataFrame, files: dict[str, 
         problems.append(Problem(name_m, "id", f"vehicle {int(meta_ids[absent][0])} has no "
                                 "track rows", "only vehicles that appear in the tracks file",
                                 _line_list(np.flatnonzero(absent))))
+    # Forward motion has the sign of the driving direction (1: towards -x, 2: towards +x);
+    # 1 m/s of tolerance for tracking noise near standstill.
+    lut = np.zeros(int(max(ids.max(), meta_ids.max())) + 1, dtype=np.int64)
+    lut[meta_ids] = vehicles["drivingDirection"].to_numpy()
+    direction = lut[ids]
+    vx = tracks["xVelocity"].to_numpy()
+    wrong = ((direction == 1) & (vx > 1.0)) | ((direction == 2) & (vx < -1.0))
+    if wrong.any():
+        i = np.flatnonzero(wrong)[0]
+        problems.append(Problem(name_t, "xVelocity",
+                                f"sign contradicts drivingDirection {int(direction[i])} of "
+                                f"vehicle {int(ids[i])} in {Path(name_m).name}",
+                                "xVelocity < 0 for direction 1 (upper lanes, towards -x), "
+                                "> 0 for direction 2", _line_list(np.sort(file_rows[wrong]))))
     pos = np.searchsorted(track_ids, meta_ids)
     pos = np.clip(pos, 0, len(track_ids) - 1)
     known = track_ids[pos] == meta_ids

@@ -403,3 +403,25 @@ def test_column_order_extra_columns_and_row_order_do_not_matter(bad):
     df = df[list(reversed(df.columns))].sample(frac=1.0, random_state=0)
     df.to_csv(files["tracks"], index=False)
     pd.testing.assert_frame_equal(highd.read_recording(folder, 1).tracks, reference)
+
+
+def test_velocity_sign_must_match_driving_direction(bad):
+    folder, files = bad
+
+    def f(d):
+        d.loc[0, "drivingDirection"] = "2" if d.loc[0, "drivingDirection"] == "1" else "1"
+        return d
+    _edit_csv(files["tracksMeta"], f)
+    msg = _problems(folder)
+    assert "01_tracks.csv: xVelocity (lines 2, 3, 4" in msg
+    assert "sign contradicts drivingDirection" in msg and "of vehicle 1 in 01_tracksMeta.csv" in msg
+
+
+def test_line_numbers_refer_to_the_file_even_when_rows_are_unsorted(bad):
+    folder, files = bad
+    df = pd.read_csv(files["tracks"])
+    df = df.iloc[::-1]
+    df.iloc[0, df.columns.get_loc("laneId")] = 12  # the file's first data row (line 2)
+    df.to_csv(files["tracks"], index=False)
+    msg = _problems(folder)
+    assert "01_tracks.csv: laneId (line 2): outside the lane markings" in msg
