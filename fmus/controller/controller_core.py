@@ -69,7 +69,11 @@ class MpcParams:
     w_jerk: float = 5.0  # [s^4/m^2] change of command per MPC step
     w_ref: float = 10.0  # [s^4/m^2] tracking of the reference acceleration (use_ref)
     w_slack_safety: float = 100.0  # [1/m] L1 penalty of the safety slack (exact penalty)
-    w_slack_speed: float = 10.0  # [s/m] L1 penalty of the set-speed slack
+    w_slack_speed: float = 100.0  # [s/m] L1 penalty of the set-speed slack
+    # A target farther than the desired gap plus this is planned as if it were this far:
+    # far targets must not pull the SV beyond its set speed, and the large spacing errors
+    # would dominate (and slow down) the QP. Conservative: the plan assumes a closer target.
+    max_spacing_error_m: float = 20.0  # [m]
     max_iter: int = 4000  # OSQP iteration limit
     eps_abs: float = 1e-4  # OSQP absolute tolerance
     eps_rel: float = 1e-4  # OSQP relative tolerance
@@ -89,6 +93,7 @@ class MpcParams:
         problems += [f"{n}={getattr(self, n)!r} must be > 0" for n in positive
                      if getattr(self, n) <= 0]
         non_negative = ("time_gap_s", "standstill_m", "safe_time_gap_s", "safe_standstill_m",
+                        "max_spacing_error_m",
                         "v_set_mps", "w_gap", "w_v_rel", "w_speed", "w_accel", "w_jerk",
                         "w_ref", "w_slack_safety", "w_slack_speed")
         problems += [f"{n}={getattr(self, n)!r} must be >= 0" for n in non_negative
@@ -400,6 +405,9 @@ class MpcController:
             if not np.all(np.isfinite(a_ref)):
                 raise ValueError("a_ref contains values that are not finite")
 
+        if has_target:
+            gap_m = min(gap_m, p.standstill_m + p.time_gap_s * max(v_mps, 0.0)
+                        + p.max_spacing_error_m)
         x0 = np.array([gap_m, v_rel_mps, v_mps, a_mps2], dtype=float)
         lba, uba = self._lba_in, self._uba_in
         lba[:] = self._lba_base

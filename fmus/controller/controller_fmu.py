@@ -39,6 +39,9 @@ PARAMETERS = {
     "w_ref": ("1", "weight of the reference-tracking error squared [s4/m2] (use_ref)"),
     "w_slack_safety": ("1/m", "L1 penalty of violating the safety gap (exact penalty)"),
     "w_slack_speed": ("1", "L1 penalty of exceeding the set speed [s/m]"),
+    "max_spacing_error_m": ("m", "a target farther than the desired gap plus this is planned "
+                            "as if it were this far (keeps far targets from pulling the SV "
+                            "beyond the set speed)"),
     "eps_abs": ("1", "OSQP absolute tolerance"),
     "eps_rel": ("1", "OSQP relative tolerance"),
 }

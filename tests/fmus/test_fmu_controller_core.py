@@ -136,3 +136,14 @@ def test_bad_inputs_raise():
         ctl.step(float("nan"), 0.0, 20.0, 0.0, True)
     with pytest.raises(ValueError, match="a_ref"):
         ctl.step(20.0, 0.0, 20.0, 0.0, True, np.zeros(5))
+
+
+def test_far_target_does_not_pull_beyond_set_speed():
+    p = MpcParams(v_set_mps=28.0)
+    ctl = MpcController(p)
+    plant = Plant(v0_mps=27.0)
+    # a faster vehicle 150 m ahead: spacing error +90 m, yet the set speed caps the SV
+    rows = _closed_loop(ctl, plant, (150.0, 33.0, 4.5), 500)
+    speeds = np.array([v for _, _, v in rows])
+    assert speeds.max() <= p.v_set_mps + 0.05
+    assert speeds[-1] == pytest.approx(p.v_set_mps, abs=0.2)
