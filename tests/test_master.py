@@ -100,3 +100,26 @@ def test_absent_leader_uses_the_declared_default(tmp_path):
     assert res.status == "ok", res.message
     # before the lane change nothing is ahead in lane
     assert res.signals["has_target"][0] == 0
+
+
+def test_nan_output_ends_the_run_as_an_error(tmp_path, cutin):
+    """Finite weights that overflow float32 in the LSTM gates: inf - inf = NaN predictions."""
+    from fmus.build import build_all_results
+    from fmus.predictor.predictor_core import write_random_resources
+
+    res = write_random_resources(tmp_path / "res", seed=3)
+    w = dict(np.load(res / "weights.npz"))
+    w["fc_in.bias"] = np.full_like(w["fc_in.bias"], 10.0)
+    huge = np.full_like(w["lstm0.weight_ih"], 3e38)
+    huge[:, 1::2] = -3e38
+    w["lstm0.weight_ih"] = huge
+    np.savez(res / "weights.npz", **w)
+    (bad,) = build_all_results(tmp_path / "fmus", names=["predictor"], predictor_resources=res)
+    fmus = {**built_fmus(), "predictor": bad.path}
+    result = CoSimulation(load_system("lstm"), fmus).run(cutin)
+    assert result.status == "error"
+    assert result.message.startswith("NaN output predictor.a_pred_next")
+    assert "at t = 0.04 s" in result.message
+    assert result.steps == 1
+    # the instances were freed: the same process runs the good predictor afterwards
+    assert CoSimulation(load_system("lstm"), built_fmus()).run(cutin).status == "ok"
