@@ -326,13 +326,14 @@ class TrafficSim:
         # Perception: a vehicle is seen in a lane once its body is 0.3 m into it (UN R157's
         # cut-in start); reservations add the target lane of every lane change.
         has_sec = np.flatnonzero(sec > 0)
-        vis_k, vis_v = self._sorted_entries(np.r_[idx, has_sec], np.r_[kc, sec[has_sec]],
+        cat = np.concatenate  # (np.r_ costs more than the work here)
+        vis_k, vis_v = self._sorted_entries(cat((idx, has_sec)), cat((kc, sec[has_sec])),
                                             dirn, s)
         lc_idx = np.flatnonzero(b["lc"])
         # (one entry per vehicle and lane: the target lane only where not already present)
         lc_idx = lc_idx[(i["lc_to"][lc_idx] != kc[lc_idx]) & (i["lc_to"][lc_idx] != sec[lc_idx])]
-        res_k, res_v = self._sorted_entries(np.r_[idx, has_sec, lc_idx],
-                                            np.r_[kc, sec[has_sec], i["lc_to"][lc_idx]], dirn, s)
+        res_k, res_v = self._sorted_entries(cat((idx, has_sec, lc_idx)),
+                                            cat((kc, sec[has_sec], i["lc_to"][lc_idx])), dirn, s)
         prim_k, prim_v = self._sorted_entries(idx, kc, dirn, s)
 
         group = dirn * 16
@@ -439,7 +440,7 @@ class TrafficSim:
         lc = np.flatnonzero(b["lc"])
         if len(lc) == 0:
             return
-        p = np.clip((t - f["lc_t0"][lc]) / f["lc_T"][lc], 0.0, 1.0)
+        p = np.minimum(np.maximum((t - f["lc_t0"][lc]) / f["lc_T"][lc], 0.0), 1.0)
         f["y"][lc] = _hermite(f["lc_y0"][lc], f["lc_vy0"][lc], f["lc_y1"][lc], f["lc_T"][lc], p)
         done = lc[p >= 1.0]
         if len(done):
