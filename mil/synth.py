@@ -20,6 +20,10 @@ from mil import highd
 from mil.errors import InputError
 from mil.synth_traffic import DT_S, TrafficConfig, TrafficLog, TrafficSim
 
+#: Bumped whenever the output for the same options and seed changes (data made with another
+#: version must be regenerated to be reproducible; tests/test_synth.py's fixture test fails
+#: when the output changes without the fixture being regenerated). 3: as of commit c79b0ac.
+GENERATOR_VERSION = 3
 FRAME_RATE_HZ = 25.0
 #: Vehicles per hour and direction of the --density presets. "dense" gives a
 #: full-size recording (about 350,000 track rows for 900 s on 3+3 lanes, like highD's).
