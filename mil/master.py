@@ -99,6 +99,11 @@ class _LoadedFmu:
         if _EXTRACT_ROOT is None:
             _EXTRACT_ROOT = Path(tempfile.mkdtemp(prefix="mil-fmus-"))
             atexit.register(_cleanup_extracted)
+            # worker processes of multiprocessing end with os._exit (no atexit): their
+            # finalizers with an exit priority still run
+            from multiprocessing import util
+
+            util.Finalize(None, _cleanup_extracted, exitpriority=10)
         self.name, self.path, self.sha256 = name, path, sha
         self.unzip_dir = Path(extract(str(path), str(_EXTRACT_ROOT / f"{name}-{sha[:16]}")))
         self.md = read_model_description(str(self.unzip_dir))

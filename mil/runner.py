@@ -71,7 +71,11 @@ def _fmu_paths_here(job: Job, blobs: Mapping[str, bytes] | None) -> dict[str, st
         if blobs is None or name not in blobs:
             raise FileNotFoundError(f"FMU {name} not found at {path} on this worker")
         if _BLOB_DIR is None:
+            import shutil
+            from multiprocessing import util
+
             _BLOB_DIR = Path(tempfile.mkdtemp(prefix="mil-fmu-blobs-"))
+            util.Finalize(None, shutil.rmtree, args=(str(_BLOB_DIR), True), exitpriority=10)
         q = _BLOB_DIR / f"{name}-{sha[:16]}.fmu"
         if not q.exists():
             q.write_bytes(blobs[name])

@@ -2,6 +2,7 @@
 test process, hand-built cut-in scenarios with known kinematics, fault injection."""
 from __future__ import annotations
 
+import atexit
 import functools
 import os
 import shutil
@@ -50,6 +51,7 @@ def built_fmus() -> dict[str, Path]:
     from fmus.predictor.predictor_core import write_random_resources
 
     out = Path(tempfile.mkdtemp(prefix="mil-test-fmus-"))
+    atexit.register(shutil.rmtree, out, True)
     resources = None
     if not predictor_available():
         resources = write_random_resources(out / "untrained_predictor", seed=3)
