@@ -158,7 +158,7 @@ def cutin_scenario(recording, event: pd.Series, options: ScenarioOptions | None 
         duration_s=round((end - start) / fps, 9),
         controller=opt.controller,
         sv=SvInit(x0_m=float(s["x"][0]), v0_mps=float(s["v"][0]), a0_mps2=float(s["a"][0]),
-                  length_m=float(event["len_sv_m"])),
+                  length_m=float(event["len_sv_m"]), v_set_mps=float(s["v"][0])),
         trajectory_file=f"{name}.csv",
         leader=ReplayedVehicle(leader, _length_m(idx, cols, leader)) if leader > 0 else None,
         pv=ReplayedVehicle(pv, float(event["len_pv_m"])),

@@ -71,6 +71,9 @@ class SvInit:
     v0_mps: float  # [m/s]
     a0_mps2: float  # [m/s^2]
     length_m: float  # [m]
+    # ACC set speed [m/s], optional: the speed the driver set (mil extract: the recorded
+    # speed at t = 0, as pressing SET adopts the current speed in production ACCs).
+    v_set_mps: float | None = None
 
 
 @dataclass
@@ -150,6 +153,7 @@ class Scenario:
                     "v0_mps": _f(self.sv.v0_mps),
                     "a0_mps2": _f(self.sv.a0_mps2),
                     "length_m": _f(self.sv.length_m),
+                    **({} if self.sv.v_set_mps is None else {"v_set_mps": _f(self.sv.v_set_mps)}),
                 },
                 "trajectory": self.trajectory_file,
                 "vehicles": {
@@ -366,7 +370,13 @@ def _check_document(doc: Any, ck: _Checker) -> dict[str, Any]:
             "a0_mps2": ck.number(sv, "a0_mps2", "sv.a0_mps2", lo=-15.0, hi=10.0, unit=" m/s^2"),
             "length_m": ck.number(sv, "length_m", "sv.length_m", lo=_LENGTH_RANGE_M[0],
                                   hi=_LENGTH_RANGE_M[1], lo_open=True, unit=" m"),
+            "v_set_mps": ck.number(sv, "v_set_mps", "sv.v_set_mps", lo=0.0, hi=80.0,
+                                   unit=" m/s", required=False),
         }
+        for key in sv:
+            if key not in out["sv"]:
+                ck.add(f"sv.{key}", "is not a field of sv",
+                       "x0_m, v0_mps, a0_mps2, length_m, v_set_mps")
 
     veh = ck.mapping(doc, "vehicles", "vehicles")
     if veh is not None:
