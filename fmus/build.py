@@ -131,7 +131,7 @@ def build_fmu(spec: FmuSpec, out_dir: str | Path, force: bool = False) -> BuildR
                 shutil.copy2(folder / f, stage / staged / f)
         project_files = [stage / n for n in spec.sources if n != spec.script]
         project_files += [stage / n for n in spec.data_dirs]
-        partial = out / f".{spec.name}.partial.fmu"
+        partial = out / f".{spec.name}.{os.getpid()}.partial.fmu"  # concurrent builds
         modules = [Path(n).stem for n in spec.sources]
         saved_path = list(sys.path)
         try:

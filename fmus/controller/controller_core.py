@@ -133,6 +133,21 @@ def discretize(tau_s: float, ts_s: float) -> tuple[np.ndarray, np.ndarray]:
     return e[:N_STATES, :N_STATES], e[:N_STATES, N_STATES]
 
 
+def _coo(m: ca.DM) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, int]]:
+    """(rows, cols, values, shape) of a sparse CasADi matrix."""
+    sp = m.sparsity()
+    rows, cols = (np.asarray(x, dtype=np.intp) for x in sp.get_triplet())
+    return rows, cols, np.asarray(m.nonzeros(), dtype=float), (sp.size1(), sp.size2())
+
+
+def _matvec(coo, x: np.ndarray, transpose: bool = False) -> np.ndarray:
+    """Sparse matrix (transposed) times vector with numpy only (a few microseconds)."""
+    rows, cols, values, shape = coo
+    if transpose:
+        return np.bincount(cols, weights=values * x[rows], minlength=shape[1])
+    return np.bincount(rows, weights=values * x[cols], minlength=shape[0])
+
+
 def _expm(m: np.ndarray) -> np.ndarray:
     """Matrix exponential by scaling and squaring of a Taylor series (small matrices)."""
     norm = np.linalg.norm(m, 1)
@@ -230,7 +245,7 @@ class MpcController:
         self._h_cache: dict[tuple[bool, bool], ca.DM] = {}
         self._g_cache: dict[bool, np.ndarray] = {}
         self._hessian(True, True)  # fixes the sparsity pattern shared by every mode
-        self._a_np = np.asarray(ca.densify(self._a))  # for the KKT residual check
+        self._a_coo = _coo(self._a)  # for the KKT residual check
         opts = {
             "osqp": {"verbose": False, "eps_abs": p.eps_abs, "eps_rel": p.eps_rel,
                      "max_iter": int(p.max_iter), "polish": False},
@@ -273,8 +288,7 @@ class MpcController:
             buf, trigger = fn.buffer()
             buf.set_arg(0, memoryview(self._arg))
             buf.set_res(0, memoryview(self._res))
-            h_np = np.asarray(ca.densify(self._hessian(has_target, use_ref)))
-            self._buffers[key] = (fn, buf, trigger, h_np)
+            self._buffers[key] = (fn, buf, trigger, _coo(self._hessian(has_target, use_ref)))
         return self._buffers[key]
 
     def _hessian(self, has_target: bool, use_ref: bool) -> ca.DM:
@@ -434,7 +448,7 @@ class MpcController:
         self._x0_in[:] = self._z
         self._lam_x0_in[:] = self._lam_x
         self._lam_a0_in[:] = self._lam_a
-        _fn, _buf, trigger, h_np = self._solve_function(bool(has_target), use_ref)
+        _fn, _buf, trigger, h_coo = self._solve_function(bool(has_target), use_ref)
 
         t0 = time.perf_counter()
         trigger()
@@ -444,7 +458,7 @@ class MpcController:
         z = self._res[:nz].copy()
         lam_x = self._res[nz: 2 * nz].copy()
         lam_a = self._res[2 * nz:].copy()
-        status = self._classify(z, lam_x, lam_a, h_np, g, lbx, ubx, lba, uba)
+        status = self._classify(z, lam_x, lam_a, h_coo, g, lbx, ubx, lba, uba)
         if status == STATUS_FAILED:
             # fallback: maximum braking, flagged; the next solve starts cold
             self._u_prev = p.a_min_mps2
@@ -459,7 +473,7 @@ class MpcController:
         self._have_guess = True
         return MpcResult(u0, status, solve_time_s, False)
 
-    def _classify(self, z, lam_x, lam_a, h_np, g, lbx, ubx, lba, uba) -> int:
+    def _classify(self, z, lam_x, lam_a, h_coo, g, lbx, ubx, lba, uba) -> int:
         """Solver status from the KKT residuals of the returned point (solver-independent).
 
         Solved: primal and dual residuals within OSQP's own termination tolerances
@@ -471,11 +485,11 @@ class MpcController:
                 and np.all(np.isfinite(lam_x))):
             return STATUS_FAILED
         p = self.params
-        az = self._a_np @ z
+        az = _matvec(self._a_coo, z)
         primal = max(float(np.max(np.maximum(lba - az, 0.0) + np.maximum(az - uba, 0.0))),
                      float(np.max(np.maximum(lbx - z, 0.0) + np.maximum(z - ubx, 0.0))))
-        hz = h_np @ z
-        at_lam = self._a_np.T @ lam_a
+        hz = _matvec(h_coo, z)
+        at_lam = _matvec(self._a_coo, lam_a, transpose=True)
         dual = float(np.max(np.abs(hz + g + at_lam + lam_x)))
         scale_p = max(float(np.max(np.abs(az))), float(np.max(np.abs(z))), 1.0)
         scale_d = max(float(np.max(np.abs(hz))), float(np.max(np.abs(at_lam))),

@@ -126,9 +126,10 @@ class MilPlant(Fmi2Slave):
         return self._core
 
     def _vehicles(self) -> tuple[plant_core.Vehicle, plant_core.Vehicle]:
-        return tuple(plant_core.Vehicle(getattr(self, f"{w}_x_m"), getattr(self, f"{w}_v_mps"),
-                                        getattr(self, f"{w}_length_m"),
-                                        bool(getattr(self, f"{w}_in_lane"))) for w in WHO)
+        vehicle = plant_core.Vehicle
+        return (vehicle(self.leader_x_m, self.leader_v_mps, self.leader_length_m,
+                        bool(self.leader_in_lane)),
+                vehicle(self.pv_x_m, self.pv_v_mps, self.pv_length_m, bool(self.pv_in_lane)))
 
     def _output(self) -> plant_core.Sensed:
         """Sensor reading for the current state and the current inputs (cached)."""
