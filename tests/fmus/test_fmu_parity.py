@@ -145,3 +145,16 @@ def test_predictor_fmu_interpolates_other_horizons(tmp_path):
     [result] = build_all_results(tmp_path / "out", predictor_resources=res,
                                  names=["predictor"])
     _predictor_parity(result.path, res, n=20)
+
+
+def test_predictor_fmu_with_the_shipped_weights(tmp_path):
+    """The trained weights in fmus/predictor/resources/ (once training has exported them)."""
+    from fmus.build import DEFAULT_PREDICTOR_RESOURCES
+
+    if not (DEFAULT_PREDICTOR_RESOURCES / "weights.npz").is_file():
+        pytest.skip("no shipped predictor weights yet (mil train exports them)")
+    [result] = build_all_results(tmp_path / "out", names=["predictor"])
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(result.path)) == []
+    _predictor_parity(result.path, DEFAULT_PREDICTOR_RESOURCES, n=30)
