@@ -134,15 +134,18 @@ def build_fmu(spec: FmuSpec, out_dir: str | Path, force: bool = False) -> BuildR
         partial = out / f".{spec.name}.{os.getpid()}.partial.fmu"  # concurrent builds
         modules = [Path(n).stem for n in spec.sources]
         saved_path = list(sys.path)
+        # pythonfmu imports the staged modules in this process (an FMU of the same name
+        # loaded earlier must not stand in for them) and leaves the staging folder on
+        # sys.path: build with a clean slate, then put everything back as it was.
+        saved_modules = {m: sys.modules.pop(m) for m in modules if m in sys.modules}
         try:
             FmuBuilder.build_FMU(stage / spec.script, dest=partial,
                                  project_files=project_files, **FMI_OPTIONS)
         finally:
-            # pythonfmu imports the staged modules in this process and leaves the staging
-            # folder on sys.path: undo both so a later build or FMU load is not shadowed.
             sys.path[:] = saved_path
             for m in modules:
                 sys.modules.pop(m, None)
+            sys.modules.update(saved_modules)
         os.replace(partial, target)
     stamp.write_text(digest + "\n")
     return BuildResult(spec.name, target, True, digest)
