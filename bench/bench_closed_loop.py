@@ -75,7 +75,8 @@ def sweep(scenarios: list[Path], fmus: dict[str, Path], runs: int, repeat: int) 
     sim_s = sum(j.scenario.duration_s for j in jobs)
     print(f"\n2. sweep: {runs} runs of the mpc system ({sim_s:.0f} simulated s), "
           f"median of {repeat}, worker start-up included")
-    times = {1: [], 2: []}
+    times: dict[int, list[float]] = {1: [], 2: []}
+    cpu: dict[int, list[float]] = {1: [], 2: []}
     for _ in range(repeat):
         for workers in (1, 2):
             t0 = time.perf_counter()
@@ -84,11 +85,13 @@ def sweep(scenarios: list[Path], fmus: dict[str, Path], runs: int, repeat: int) 
             bad = [r for r in results if r["status"] == "ERROR"]
             if bad:
                 raise SystemExit(f"error: {bad[0]['message']}")
+            cpu[workers] += [r["cpu_s"] for r in results]
     t1, t2 = statistics.median(times[1]), statistics.median(times[2])
-    print(f"{'workers':>8} {'wall s':>8} {'runs/s':>8}")
-    print(f"{1:>8} {t1:8.2f} {runs / t1:8.2f}")
-    print(f"{2:>8} {t2:8.2f} {runs / t2:8.2f}")
-    print(f"scaling 2 vs 1 workers: {t1 / t2:.2f}x")
+    print(f"{'workers':>8} {'wall s':>8} {'runs/s':>8} {'CPU s per run':>14}")
+    for w, t in ((1, t1), (2, t2)):
+        print(f"{w:>8} {t:8.2f} {runs / t:8.2f} {statistics.median(cpu[w]):14.3f}")
+    print(f"scaling 2 vs 1 workers: {t1 / t2:.2f}x (load average now "
+          f"{__import__('os').getloadavg()[0]:.1f})")
 
 
 def main() -> None:
@@ -103,7 +106,10 @@ def main() -> None:
     if not shipped and args.scenario is None:
         raise SystemExit("no scenarios in scenarios/; pass --scenario FILE")
     fmus, weights = build_fmus(Path(tempfile.mkdtemp(prefix="mil-bench-fmus-")))
-    print(f"predictor weights: {weights}")
+    import os
+
+    print(f"predictor weights: {weights}; load average {os.getloadavg()[0]:.1f} on "
+          f"{os.cpu_count()} cores (scaling needs 2 idle cores)")
     realtime_factors(args.scenario or shipped[0], fmus, args.repeat)
     sweep(shipped[: max(1, min(len(shipped), args.sweep))] or [args.scenario], fmus,
           args.sweep, args.sweep_repeat)

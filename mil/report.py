@@ -166,7 +166,7 @@ def summarize(results: list[dict]) -> dict:
 def results_document(info: RunInfo, results: list[dict], state: str) -> dict:
     keep = ("scenario", "system", "status", "message", "scenario_file", "scenario_hash",
             "description", "verdicts", "metrics", "steps", "simulated_s", "wall_s",
-            "sim_wall_s", "worker_pid", "trace_csv")
+            "cpu_s", "sim_wall_s", "worker_pid", "trace_csv")
     return {
         "schema": RESULTS_SCHEMA,
         "run": {"name": info.name, "state": state, "started_utc": info.started_utc,

@@ -101,7 +101,7 @@ def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict | None:
     None when Ctrl-C stopped the run before it finished."""
     from mil.criteria import Trace, evaluate
 
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     sc = job.scenario
     base = {
         "index": job.index,
@@ -148,6 +148,7 @@ def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict | None:
         "outputs": {"t_s": res.t_s, **res.outputs},  # every output; the report writes a CSV
         "log": res.log[-50:],
         "wall_s": time.perf_counter() - t0,
+        "cpu_s": time.process_time() - cpu0,
         "sim_wall_s": res.wall_s,
         "steps": res.steps,
         "simulated_s": res.steps * float(sc.step_size_s),
