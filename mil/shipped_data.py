@@ -25,6 +25,13 @@ SCENARIO_SYNTH = ["--recordings", "1", "--duration-s", "900", "--seed", "2027", 
 TRAINING_SYNTH = ["--recordings", "12", "--duration-s", "900", "--seed", "2026", "--lanes", "3"]
 
 
+def _dataset(args: list[str]) -> str:
+    """Provenance text: the command and the generator version that made the recordings."""
+    from mil.synth import GENERATOR_VERSION
+
+    return f"mil synth {' '.join(args)} (generator version {GENERATOR_VERSION})"
+
+
 def _synth(out: Path, args: list[str]) -> None:
     if mil(["synth", "--out", str(out), *args, "--no-progress"]) != 0:
         raise SystemExit("mil synth failed")
@@ -34,7 +41,7 @@ def make_scenarios(dest: Path = REPO / "scenarios") -> None:
     with tempfile.TemporaryDirectory() as tmp:
         data, out = Path(tmp) / "highd", Path(tmp) / "out"
         _synth(data, SCENARIO_SYNTH)
-        dataset = "mil synth " + " ".join(SCENARIO_SYNTH)
+        dataset = _dataset(SCENARIO_SYNTH)
         if mil(["extract", str(data), "--out", str(out), "--dataset", dataset,
                 "--no-progress"]) != 0:
             raise SystemExit("mil extract failed")
@@ -57,7 +64,7 @@ def make_training(dest: Path = REPO / "training" / "data") -> None:
             shutil.copy(out / name, dest / name)
         # provenance without the temporary folder's name, so reruns give the same bytes
         meta = json.loads((out / "extract.json").read_text())
-        meta["highd_dir"] = "mil synth " + " ".join(TRAINING_SYNTH)
+        meta["highd_dir"] = _dataset(TRAINING_SYNTH)
         (dest / "extract.json").write_text(json.dumps(meta, indent=2) + "\n")
     print(f"training data in {dest}")
 

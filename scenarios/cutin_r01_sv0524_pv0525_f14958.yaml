@@ -1,0 +1,61 @@
+schema: mil.scenario/1
+name: cutin_r01_sv0524_pv0525_f14958
+description: 'Aggressive cut-in (synthetic recording 1): PV 525 changes from lane 2 to lane 3 in front
+  of SV 524 at frame 14958 (t = 4.00 s): gap 7.4 m, THW 0.27 s, TTC inf s, v_rel +0.4 m/s; the recorded
+  SV braked to -3.1 m/s^2. The SV had no leader before the cut-in. Extended at constant speed beyond the
+  recorded track: PV after t = 13.64 s.'
+source:
+  kind: synthetic
+  dataset: mil synth --recordings 1 --duration-s 900 --seed 2027 --lanes 3 (generator version 3)
+  recording_id: 1
+  sv_id: 524
+  pv_id: 525
+  leader_id: 0
+  lane_change_frame: 14958
+  start_frame: 14858
+  lane_change_time_s: 4.0
+  frame_rate_hz: 25.0
+cutin:
+  gap_m: 7.35
+  thw_s: 0.2709
+  ttc_s: .inf
+  v_sv_mps: 27.13
+  v_rel_mps: 0.42
+  lateral_speed_mps: 1.67
+  min_ax_sv_mps2: -3.1
+step_size_s: 0.04
+duration_s: 16.0
+controller: lstm_mpc
+sv:
+  x0_m: 3.845
+  v0_mps: 27.48
+  a0_mps2: -0.04
+  length_m: 3.95
+  v_set_mps: 27.48
+trajectory: cutin_r01_sv0524_pv0525_f14958.csv
+vehicles:
+  leader: null
+  pv:
+    id: 525
+    length_m: 5.01
+criteria:
+  no_collision: {}
+  min_ttc_s:
+    threshold: 1.5
+  min_gap_m:
+    threshold: 2.0
+  min_thw_s:
+    threshold: 0.13
+  time_gap_recovery_s:
+    threshold: 10.0
+    time_gap_s: 0.8
+  max_decel_mps2:
+    threshold: 3.5
+  max_accel_mps2:
+    threshold: 2.0
+  max_jerk_mps3:
+    threshold: 5.0
+    window_s: 1.0
+  human_rmse_mps2:
+    threshold: 1.0
+  un_r157_avoidable: {}

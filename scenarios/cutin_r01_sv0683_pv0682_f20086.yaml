@@ -1,0 +1,62 @@
+schema: mil.scenario/1
+name: cutin_r01_sv0683_pv0682_f20086
+description: 'Aggressive cut-in (synthetic recording 1): PV 682 changes from lane 2 to lane 3 in front
+  of SV 683 at frame 20086 (t = 4.00 s): gap 21.7 m, THW 0.75 s, TTC inf s, v_rel +0.0 m/s; the recorded
+  SV braked to -1.4 m/s^2. The SV had no leader before the cut-in. The recorded SV leaves its lane at
+  t = 11.32 s. Extended at constant speed beyond the recorded track: PV after t = 9.68 s; recorded SV
+  after t = 11.28 s.'
+source:
+  kind: synthetic
+  dataset: mil synth --recordings 1 --duration-s 900 --seed 2027 --lanes 3 (generator version 3)
+  recording_id: 1
+  sv_id: 683
+  pv_id: 682
+  leader_id: 0
+  lane_change_frame: 20086
+  start_frame: 19986
+  lane_change_time_s: 4.0
+  frame_rate_hz: 25.0
+cutin:
+  gap_m: 21.69
+  thw_s: 0.7495
+  ttc_s: .inf
+  v_sv_mps: 28.94
+  v_rel_mps: 0.02
+  lateral_speed_mps: 1.84
+  min_ax_sv_mps2: -1.42
+step_size_s: 0.04
+duration_s: 16.0
+controller: lstm_mpc
+sv:
+  x0_m: 100.325
+  v0_mps: 28.81
+  a0_mps2: 0.05
+  length_m: 4.99
+  v_set_mps: 28.81
+trajectory: cutin_r01_sv0683_pv0682_f20086.csv
+vehicles:
+  leader: null
+  pv:
+    id: 682
+    length_m: 4.89
+criteria:
+  no_collision: {}
+  min_ttc_s:
+    threshold: 1.5
+  min_gap_m:
+    threshold: 2.0
+  min_thw_s:
+    threshold: 0.37
+  time_gap_recovery_s:
+    threshold: 10.0
+    time_gap_s: 0.8
+  max_decel_mps2:
+    threshold: 3.5
+  max_accel_mps2:
+    threshold: 2.0
+  max_jerk_mps3:
+    threshold: 5.0
+    window_s: 1.0
+  human_rmse_mps2:
+    threshold: 1.0
+  un_r157_avoidable: {}
