@@ -445,6 +445,36 @@ def _plot_group(gid: str, r: dict) -> dict:
     return {"id": gid, "plots": [p for p in plots if p["series"]]}
 
 
+def _comparison_group(gid: str, results: list[dict]) -> dict:
+    """The same signal of every system in one plot (on the first run's time grid)."""
+    ran = [r for r in results if r.get("series", {}).get("t_s")]
+    if not ran:
+        return {"id": gid, "plots": []}
+    t = max((r["series"]["t_s"] for r in ran), key=len)
+    lc = ran[0].get("lane_change_time_s")
+    markers = [{"x": lc, "label": "lane change"}] if lc is not None else []
+
+    def pad(y: list) -> list:
+        return list(y) + [None] * (len(t) - len(y))
+
+    plots = []
+    for key, title, unit, human in (("gap_m", "Gap", "m", None),
+                                    ("v_mps", "SV speed", "m/s", "v_human_mps"),
+                                    ("a_mps2", "SV acceleration", "m/s²", "a_human_mps2"),
+                                    ("ttc_s", "Time to collision", "s", None)):
+        series = [{"name": r["system"], "y": pad(r["series"][key])}
+                  for r in ran if key in r["series"]]
+        if human and human in ran[0]["series"]:
+            series.append({"name": "human (recorded)", "y": pad(ran[0]["series"][human]),
+                           "dash": "5 3"})
+        if series:
+            plot = {"title": title, "unit": unit, "t": t, "markers": markers, "series": series}
+            if key == "ttc_s":
+                plot["clip"] = [0, 20]
+            plots.append(plot)
+    return {"id": gid, "plots": plots}
+
+
 def scenario_html(info: RunInfo, scenario: str, results: list[dict]) -> str:
     parts = []
     groups = []
@@ -466,6 +496,12 @@ def scenario_html(info: RunInfo, scenario: str, results: list[dict]) -> str:
                         f"<td>{_badge(v['status'])} {_esc(_num(v['value']))}</td>")
             parts.append(row + "</tr>")
         parts.append("</table>")
+        group = _comparison_group("plots-all", results)
+        if group["plots"]:
+            parts.append('<h2>All systems</h2><p class="hint">Hover for values; drag across a '
+                         'plot to zoom, double-click to reset.</p>'
+                         '<div class="plots" id="plots-all"></div>')
+            groups.append(group)
     for k, r in enumerate(results):
         gid = f"plots-{k}"
         parts.append(f'<section class="system" id="system-{_esc(r["system"])}">'

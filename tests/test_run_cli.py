@@ -84,7 +84,9 @@ def test_shipped_scenarios_with_every_shipped_system(tmp_path, fmu_dir):
     index = (out / "index.html").read_text()
     assert 'id="comparison"' in index  # several systems: the comparison section
     for r in doc["results"]:
-        assert (out / "scenarios" / f"{r['scenario']}.html").is_file()
+        page = (out / "scenarios" / f"{r['scenario']}.html").read_text()
+        assert 'id="plots-all"' in page  # every system's signals overlaid
+        assert f'id="system-{r["system"]}"' in page
     assert set(doc["provenance"]["fmus"]) >= {"plant"}
     assert all(len(r["scenario_hash"]) == 64 for r in doc["results"])
     if browser() is None:
