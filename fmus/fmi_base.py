@@ -223,9 +223,10 @@ class Declarations:
          Fmi2Causality.output: self.outputs}[causality].append(name)
 
     def parameter(self, name: str, description: str, unit: str | None = None,
-                  kind: str = "real") -> None:
+                  kind: str = "real", tunable: bool = False) -> None:
         cls = {"real": Real, "integer": Integer, "boolean": Boolean}[kind]
-        self._register(cls, name, Fmi2Causality.parameter, Fmi2Variability.fixed,
+        variability = Fmi2Variability.tunable if tunable else Fmi2Variability.fixed
+        self._register(cls, name, Fmi2Causality.parameter, variability,
                        description, unit if kind == "real" else None)
 
     def real_input(self, name: str, description: str, unit: str) -> None:

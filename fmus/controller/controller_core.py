@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 
 import casadi as ca
 import numpy as np
@@ -266,6 +266,23 @@ class MpcController:
         self._offsets = offsets
         self._res = np.zeros(2 * nz + row)
         self._buffers: dict[tuple[bool, bool], tuple] = {}
+
+    def update(self, **changes) -> None:
+        """Change settings while running (a driver's set speed or time gap, say): the QP is
+        rebuilt (tens of ms), the warm start and the last command are kept."""
+        params = replace(self.params, **changes)
+        params.validate()
+        state = self.get_state()
+        prepared = {use_ref for _, use_ref in getattr(self, "_buffers", {})}
+        self.params = params
+        self._build()
+        if state["z"].shape == (self.nz,):
+            self.set_state(state)
+        else:
+            self.reset()
+            self._u_prev = float(state["u_prev"])
+        for use_ref in prepared:
+            self.prepare(use_ref)
 
     def prepare(self, use_ref: bool = False) -> None:
         """Build the solver calls of both target modes now (about 7 ms each), so that the

@@ -45,6 +45,9 @@ PARAMETERS = {
     "eps_abs": ("1", "OSQP absolute tolerance"),
     "eps_rel": ("1", "OSQP relative tolerance"),
 }
+#: Settings a driver changes while driving: FMI variability "tunable", applied at the next
+#: doStep (the QP is rebuilt then, in tens of milliseconds; the warm start is kept).
+TUNABLE = ("v_set_mps", "time_gap_s", "standstill_m")
 INTEGER_PARAMETERS = {
     "horizon_steps": "number of MPC steps in the horizon (horizon = ts_s * horizon_steps)",
     "max_iter": "OSQP iteration limit",
@@ -74,11 +77,12 @@ class MilController(Fmi2Slave):
 
         d = self._decl = fmi_base.Declarations(self)
         for name, (unit, text) in PARAMETERS.items():
-            d.parameter(name, text, unit)
+            d.parameter(name, text + (" (tunable)" if name in TUNABLE else ""), unit,
+                        tunable=name in TUNABLE)
         for name, text in INTEGER_PARAMETERS.items():
             d.parameter(name, text, kind="integer")
         d.parameter("use_ref", "track the reference inputs a_ref_k when safe (the predictor's "
-                    "human-like acceleration)", kind="boolean")
+                    "human-like acceleration) (tunable)", kind="boolean", tunable=True)
         d.real_input("gap_m", "bumper-to-bumper gap to the target vehicle", "m")
         d.real_input("v_rel_mps", "target speed minus SV speed (positive: opening)", "m/s")
         d.real_input("v_mps", "SV speed", "m/s")
@@ -97,6 +101,7 @@ class MilController(Fmi2Slave):
         self._core: controller_core.MpcController | None = None
         self._core_params: tuple | None = None
         self._initialized = False
+        self._time = 0.0
 
     # -- model description ------------------------------------------------------------------
     def to_xml(self, model_options=None):
@@ -162,9 +167,21 @@ class MilController(Fmi2Slave):
         self._core.prepare(bool(self.use_ref))
         self._initialized = True
 
+    def _apply_tunables(self) -> None:
+        p = self._core.params
+        changes = {n: float(getattr(self, n)) for n in TUNABLE if getattr(self, n) != getattr(p, n)}
+        if changes:
+            self._core.update(**changes)
+            self._core_params = tuple(getattr(self, n) for n in (*PARAMETERS, *INTEGER_PARAMETERS))
+            self.log(f"settings changed at t={self._time:.3f} s: {changes}")
+        if self.use_ref:
+            self._core.prepare(True)  # no-op once built
+
     @fmi_base.fmi_entry
     def do_step(self, current_time, step_size):
         self._ensure_core()
+        self._time = current_time
+        self._apply_tunables()
         if self.v_mps < 0.0:
             raise ValueError(f"input v_mps={self.v_mps!r} must be >= 0")
         ref = self._reference() if self.use_ref else None

@@ -147,3 +147,18 @@ def test_far_target_does_not_pull_beyond_set_speed():
     speeds = np.array([v for _, _, v in rows])
     assert speeds.max() <= p.v_set_mps + 0.05
     assert speeds[-1] == pytest.approx(p.v_set_mps, abs=0.2)
+
+
+def test_update_changes_settings_and_keeps_the_command_continuous():
+    p = MpcParams(v_set_mps=30.0)
+    ctl = MpcController(p)
+    plant = Plant(v0_mps=30.0)
+    cmds = [r.a_cmd_mps2 for _, r, _ in _closed_loop(ctl, plant, (1e4, 30.0, 4.0), 50, 10**9)]
+    ctl.update(v_set_mps=25.0)  # the driver lowers the set speed
+    rows = _closed_loop(ctl, plant, (1e4, 30.0, 4.0), 400, 10**9)
+    cmds += [r.a_cmd_mps2 for _, r, _ in rows]
+    assert ctl.params.v_set_mps == 25.0
+    assert plant.v_mps == pytest.approx(25.0, abs=0.3)
+    assert np.max(np.abs(np.diff(cmds))) <= p.jerk_max_mps3 * DT + 1e-9
+    with pytest.raises(ValueError, match="time_gap_s"):
+        ctl.update(time_gap_s=-1.0)

@@ -158,3 +158,29 @@ def test_predictor_fmu_with_the_shipped_weights(tmp_path):
 
     assert validate_fmu(str(result.path)) == []
     _predictor_parity(result.path, DEFAULT_PREDICTOR_RESOURCES, n=30)
+
+
+def test_controller_fmu_tunable_set_speed(fmu_paths):
+    """v_set_mps is tunable: changed between steps, the FMU follows like core.update()."""
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu_paths["controller"]))
+    variability = {v.name: v.variability for v in md.modelVariables}
+    assert variability["v_set_mps"] == "tunable" and variability["use_ref"] == "tunable"
+    assert variability["horizon_steps"] == "fixed"
+    fmu = FmuRunner(fmu_paths["controller"], "ctl_tune").initialize()
+    core = MpcController()
+    try:
+        for k in range(60):
+            if k == 20:
+                fmu.set(v_set_mps=24.0)
+                core.update(v_set_mps=24.0)
+            row = {"gap_m": 200.0, "v_rel_mps": 0.0, "v_mps": 28.0, "a_mps2": 0.0,
+                   "has_target": False}
+            fmu.set(**row)
+            fmu.step(DT)
+            r = core.step(*row.values(), None, DT)
+            assert _close(fmu.get("a_cmd_mps2")["a_cmd_mps2"], r.a_cmd_mps2), k
+        assert r.a_cmd_mps2 < -0.5  # slowing down towards the new set speed
+    finally:
+        fmu.close()
