@@ -110,8 +110,11 @@ def test_html_escapes_names_and_messages(tmp_path, info, results):
         html = (tmp_path / "scenarios" / page_name(name)).read_text()
         payload = html.split('id="mil-plot-data">', 1)[1].split("</script>", 1)[0]
         assert "<" not in payload
-        data = json.loads(payload)
-        assert [p["title"] for p in data["groups"][0]["plots"]][:2] == ["Gap", "Speeds"]
+        groups = {g["id"]: g for g in json.loads(payload)["groups"]}
+        assert [p["title"] for p in groups["plots-0"]["plots"]][:2] == ["Gap", "Speeds"]
+        # two systems ran cutin_a: their signals are also overlaid
+        assert [s["name"] for s in groups["plots-all"]["plots"][0]["series"]] == [
+            "lstm_mpc", "mpc"]
 
 
 def test_results_json_is_strict_json_with_provenance(tmp_path, info, results):
