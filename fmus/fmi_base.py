@@ -191,11 +191,10 @@ def check_state(state) -> None:
 def check_finite_reals(slave, vrs, values) -> None:
     """Raise ValueError naming every value about to be set that is NaN or infinite."""
     isfinite = math.isfinite
-    for v in values:
-        if not isfinite(v):
-            bad = [f"{slave.vars[vr].name}={x!r}" for vr, x in zip(vrs, values, strict=True)
-                   if not isfinite(x)]
-            raise ValueError("input not finite: " + ", ".join(bad))
+    if not all(map(isfinite, values)):
+        bad = [f"{slave.vars[vr].name}={x!r}" for vr, x in zip(vrs, values, strict=True)
+               if not isfinite(x)]
+        raise ValueError("input not finite: " + ", ".join(bad))
 
 
 class Declarations:
@@ -268,11 +267,12 @@ class Declarations:
     def set(self, kind: str, vrs, values) -> None:
         setters = self._tables().get(kind, ({}, {}))[0]
         slave = self.slave
-        for vr, value in zip(vrs, values, strict=True):
-            name = setters.get(vr)
-            if name is None:
-                raise ValueError(f"value reference {vr} is not a settable {kind} variable")
-            setattr(slave, name, value)
+        try:
+            for vr, value in zip(vrs, values, strict=True):
+                setattr(slave, setters[vr], value)
+        except KeyError as exc:
+            raise ValueError(f"value reference {exc.args[0]} is not a settable {kind} "
+                             "variable") from None
 
     def get(self, kind: str, vrs) -> list:
         getters = self._tables().get(kind, ({}, {}))[1]
