@@ -102,6 +102,8 @@ def test_absent_leader_uses_the_declared_default(tmp_path):
     assert res.signals["has_target"][0] == 0
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning",
+                            "ignore:invalid value encountered:RuntimeWarning")
 def test_nan_output_ends_the_run_as_an_error(tmp_path, cutin):
     """Finite weights that overflow float32 in the LSTM gates: inf - inf = NaN predictions."""
     from fmus.build import build_all_results
