@@ -139,8 +139,11 @@ def build_fmu(spec: FmuSpec, out_dir: str | Path, force: bool = False) -> BuildR
         # sys.path: build with a clean slate, then put everything back as it was.
         saved_modules = {m: sys.modules.pop(m) for m in modules if m in sys.modules}
         try:
+            options = dict(FMI_OPTIONS)
+            if spec.name == "predictor":  # one doStep = one frame at the model's sample time
+                options["canHandleVariableCommunicationStepSize"] = False
             FmuBuilder.build_FMU(stage / spec.script, dest=partial,
-                                 project_files=project_files, **FMI_OPTIONS)
+                                 project_files=project_files, **options)
         finally:
             sys.path[:] = saved_path
             for m in modules:

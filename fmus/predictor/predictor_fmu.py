@@ -90,6 +90,11 @@ class MilPredictor(Fmi2Slave):
 
     @fmi_base.fmi_entry
     def do_step(self, current_time, step_size):
+        # one doStep = one frame of the sequence the LSTM was trained on
+        if abs(step_size - self._core.sample_time_s) > 1e-6:
+            raise ValueError(f"communication step {step_size!r} s differs from the model's "
+                             f"sample time {self._core.sample_time_s!r} s (resources/lstm/"
+                             "meta.json): the LSTM consumes one frame per step")
         raw = {name: getattr(self, name) for name in INPUTS}
         if raw["v_sv_mps"] < 0 or raw["v_pv_mps"] < 0:
             raise ValueError(f"speeds must be >= 0, got v_sv_mps={raw['v_sv_mps']!r}, "

@@ -41,6 +41,11 @@ def test_out_of_range_input_fails_the_step(fmu_paths, name, inputs, words):
     _expect_failure(fmu, lambda: fmu.step(0.04), *words)
 
 
+def test_predictor_rejects_a_step_other_than_its_sample_time(fmu_paths):
+    fmu = FmuRunner(fmu_paths["predictor"], "pred_step").initialize()
+    _expect_failure(fmu, lambda: fmu.step(0.02), "sample time", "0.04")
+
+
 @pytest.mark.parametrize("name, params, words", [
     ("plant", {"tau_s": -0.5}, ("tau_s", "> 0")),
     ("plant", {"v0_mps": -1.0}, ("v0_mps",)),
