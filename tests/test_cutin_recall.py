@@ -72,3 +72,8 @@ def test_every_scenario_loads(extracted):
         lc = t["t_s"] >= sc.source.lane_change_time_s - 1e-9
         assert t.loc[lc, "pv_in_lane"].iloc[0] == 1 and (t.loc[~lc, "pv_in_lane"] == 0).all()
         assert sc.source.kind == "synthetic"
+        # the recorded SV and the PV at the lane change reproduce the event's gap
+        row = t.loc[lc].iloc[0]
+        gap = row.pv_x_m - sc.pv.length_m / 2 - (row.sv_x_m + sc.sv.length_m / 2)
+        assert gap == pytest.approx(sc.cutin["gap_m"], abs=0.01)
+        assert sc.sv.v0_mps == pytest.approx(t["sv_v_mps"].iloc[0])
