@@ -519,6 +519,16 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
     files = expand_patterns(patterns)
     scenarios, errors = load_scenarios(files)
     problems = [p for e in errors for p in e.problems]
+    by_name: dict[str, str] = {}
+    unique = []
+    for sc in scenarios:  # names key the report pages and the JUnit test cases
+        if sc.name in by_name:
+            problems.append(Problem(str(sc.path), "name", f"scenario name {sc.name!r} is "
+                                    f"also used by {by_name[sc.name]}", "unique names"))
+        else:
+            by_name[sc.name] = str(sc.path)
+            unique.append(sc)
+    scenarios = unique
     input_errors = [{"file": p.file, "message": str(p)} for p in problems]
 
     names = list(dict.fromkeys(systems)) if systems else sorted({s.controller for s in scenarios})

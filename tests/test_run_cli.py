@@ -358,3 +358,15 @@ def test_keep_going_runs_the_valid_scenarios_and_lists_the_bad_files(tmp_path, f
     junit = junit_ok(out / "junit.xml")
     assert junit.find(".//testsuite[@name='mil.input']/testcase/error") is not None
     assert "Input errors" in (out / "index.html").read_text()
+
+
+def test_two_scenarios_with_one_name_are_bad_input(tmp_path, fmu_dir, capsys):
+    for folder in ("a", "b"):
+        (tmp_path / folder).mkdir()
+        make_cutin(tmp_path / folder, "cutin_same")
+    code = main(["run", str(tmp_path / "a"), str(tmp_path / "b"), "--out",
+                 str(tmp_path / "report"), "--fmus", str(fmu_dir), "--no-progress"])
+    assert code == EXIT_BAD_INPUT and not (tmp_path / "report").exists()
+    err = capsys.readouterr().err
+    assert f"{tmp_path / 'b' / 'cutin_same.yaml'}: name: scenario name 'cutin_same' is also " \
+           f"used by {tmp_path / 'a' / 'cutin_same.yaml'}" in err
