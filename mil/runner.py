@@ -631,6 +631,8 @@ def execute(plan: Plan, *, workers: int | None = None, scheduler: str | None = N
     from mil.errors import EXIT_BAD_INPUT, EXIT_ERROR, EXIT_FAIL, EXIT_INTERRUPTED, EXIT_OK
     from mil.report import ReportWriter
 
+    if scheduler:
+        _check_scheduler(scheduler)  # before anything is written
     writer = ReportWriter(plan.out_dir, plan.info, interval_s=report_interval_s)
     results, interrupted = run_jobs(plan.jobs, workers=workers, scheduler=scheduler,
                                     on_result=writer.add, progress=progress)
@@ -647,6 +649,18 @@ def execute(plan: Plan, *, workers: int | None = None, scheduler: str | None = N
     else:
         code = EXIT_OK
     return RunSummary(plan.out_dir, index, results, interrupted, plan.input_errors, code)
+
+
+def _check_scheduler(address: str) -> None:
+    from distributed import Client
+
+    from mil.errors import InputError
+
+    try:
+        Client(address, timeout="10s").close()
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError(f"cannot reach the Dask scheduler at {address!r}: {exc}",
+                         field="--scheduler") from None
 
 
 def verify(patterns: list[str], *, systems: list[str] | None = None,

@@ -370,3 +370,12 @@ def test_two_scenarios_with_one_name_are_bad_input(tmp_path, fmu_dir, capsys):
     err = capsys.readouterr().err
     assert f"{tmp_path / 'b' / 'cutin_same.yaml'}: name: scenario name 'cutin_same' is also " \
            f"used by {tmp_path / 'a' / 'cutin_same.yaml'}" in err
+
+
+def test_unreachable_scheduler_is_bad_input(tmp_path, fmu_dir, capsys):
+    good = make_cutin(tmp_path, "cutin_good")
+    out = tmp_path / "report"
+    code = main(["run", str(good), "--scheduler", "tcp://127.0.0.1:9", "--out", str(out),
+                 "--fmus", str(fmu_dir), "--no-progress"])
+    assert code == EXIT_BAD_INPUT and not out.exists()
+    assert "cannot reach the Dask scheduler at 'tcp://127.0.0.1:9'" in capsys.readouterr().err
