@@ -299,18 +299,29 @@ def fmi_entry(method):
 
 
 def release(slave) -> None:
-    """fmi2Terminate: drop the core and break the slave's reference cycles now.
+    """fmi2Terminate: keep the final values readable, drop the core, break every cycle.
 
     pythonfmu's variable getters close over the slave, so a slave is only freed by the
     garbage collector; in a C host that runs at ``Py_Finalize`` when the FMU library is
     unloaded, after extension modules (CasADi, numpy) are half torn down, and crashes
-    the host at exit. Without the getters and declarations nothing refers back to the
-    slave, so fmi2FreeInstance frees it (and its core) at once, while the interpreter is
-    intact.
+    the host at exit. Here every getter is replaced by its final value (FMI 2.0 allows
+    fmi2Get* after fmi2Terminate) and nothing refers back to the slave any more, so
+    fmi2FreeInstance frees it, and its core, at once while the interpreter is intact.
     """
+    decl = slave._decl
+    by_type: dict[str, tuple[dict, dict]] = {}
+    for vr, var in slave.vars.items():
+        try:
+            value = var.getter()
+        except Exception:  # noqa: BLE001 - e.g. invalid inputs: that value stays unreadable
+            continue
+        var.getter = (lambda value=value: value)
+        var.setter = None
+        by_type.setdefault(type(var).__name__, ({}, {}))[1][vr] = var.getter
     slave._core = None
-    slave._decl = None
-    slave.vars.clear()
+    if decl is not None:
+        decl._by_type = by_type  # gets answer the final values, sets are refused
+        decl.slave = None
 
 
 def log_error(slave, exc: BaseException) -> None:

@@ -83,3 +83,16 @@ def test_restore_covers_internal_state_not_only_variables(fmu_paths):
     finally:
         a.close()
         b.close()
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_final_values_readable_after_terminate(fmu_paths, name):
+    """FMI 2.0 allows fmi2Get* after fmi2Terminate; the FMUs keep their final values."""
+    inputs, names, params = CASES[name]
+    fmu = FmuRunner(fmu_paths[name], f"{name}_final").initialize(**params)
+    try:
+        final = _run(fmu, inputs, names, 0, 5)[-1]
+        fmu.fmu.terminate()
+        assert fmu.get(*names) == final
+    finally:
+        fmu.close(terminate=False)
