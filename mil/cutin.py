@@ -7,7 +7,7 @@ frame with the PV's centre in the new lane, highD's ``laneId`` convention). It i
 (:class:`CutinCriteria`, every threshold documented with its source).
 
 Everything works on whole columns (numpy fancy indexing through :class:`TrackIndex`), never
-on one row at a time: a full highD recording (~350,000 rows) is detected in tens of ms.
+on one row at a time: a full highD recording (~350,000 rows) is screened in ~10 ms.
 """
 from __future__ import annotations
 
