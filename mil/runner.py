@@ -209,10 +209,6 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-class Interrupted(Exception):
-    """Ctrl-C during a run; ``results`` holds what had finished."""
-
-
 def run_jobs(jobs: list[Job], *, workers: int | None = None, scheduler: str | None = None,
              on_result: Callable[[dict], None] | None = None,
              progress: bool = True) -> tuple[list[dict], bool]:
