@@ -442,8 +442,16 @@ class RunSummary:
         rate = f"{100 * c[PASS] / n:.1f} %" if n else "–"
         head = "interrupted: " if self.interrupted else ""
         extra = f", {len(self.input_errors)} bad input files" if self.input_errors else ""
-        return (f"{head}{n} runs: {c[PASS]} passed, {c[FAIL]} failed, {c[ERROR]} errors "
-                f"(pass rate {rate}){extra}")
+        lines = [f"{head}{n} runs: {c[PASS]} passed, {c[FAIL]} failed, {c[ERROR]} errors "
+                 f"(pass rate {rate}){extra}"]
+        systems = sorted({r["system"] for r in self.results})
+        if len(systems) > 1:
+            for name in systems:
+                rs = [r for r in self.results if r["system"] == name]
+                k = {s: sum(r["status"] == s for r in rs) for s in (PASS, FAIL, ERROR)}
+                lines.append(f"  {name}: {k[PASS]} passed, {k[FAIL]} failed, {k[ERROR]} errors "
+                             f"of {len(rs)}")
+        return "\n".join(lines)
 
 
 def expand_patterns(patterns: list[str]) -> list[Path]:
