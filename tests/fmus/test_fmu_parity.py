@@ -184,3 +184,59 @@ def test_controller_fmu_tunable_set_speed(fmu_paths):
         assert r.a_cmd_mps2 < -0.5  # slowing down towards the new set speed
     finally:
         fmu.close()
+
+
+def test_predictor_fmu_equals_the_training_framework(tmp_path):
+    """Shipped weights loaded into the torch model of training/ and into the FMU: the same
+    sequence gives the same predictions within 1e-5 (the acceptance criterion, end to end)."""
+    import json
+
+    from fmus.build import DEFAULT_PREDICTOR_RESOURCES
+    from fmus.predictor.predictor_core import compute_features
+
+    torch = pytest.importorskip("torch")
+    models = pytest.importorskip("training.models")
+    res = DEFAULT_PREDICTOR_RESOURCES
+    if not (res / "weights.npz").is_file():
+        pytest.skip("no shipped predictor weights yet (mil train exports them)")
+    meta = json.loads((res / "meta.json").read_text())
+    if meta["architecture"] != "lstm":
+        pytest.skip("shipped predictor is not an LSTM")
+    model = models.build_model("lstm", meta["args"]).eval()
+    w = np.load(res / "weights.npz")
+    state = {"fc_in.weight": w["fc_in.weight"], "fc_in.bias": w["fc_in.bias"],
+             "head.weight": w["head.weight"], "head.bias": w["head.bias"]}
+    for i in range(meta["args"]["lstm_layers"]):
+        state[f"lstm.weight_ih_l{i}"] = w[f"lstm{i}.weight_ih"]
+        state[f"lstm.weight_hh_l{i}"] = w[f"lstm{i}.weight_hh"]
+        state[f"lstm.bias_ih_l{i}"] = w[f"lstm{i}.bias"]  # the sum of torch's two biases
+        state[f"lstm.bias_hh_l{i}"] = np.zeros_like(w[f"lstm{i}.bias"])
+    if meta["args"].get("head_units"):
+        state["head_mid.weight"], state["head_mid.bias"] = w["head_mid.weight"], w["head_mid.bias"]
+    model.load_state_dict({k: torch.from_numpy(np.asarray(v)) for k, v in state.items()})
+
+    n = 80
+    seq = _raw_sequence(n)
+    norm = meta["norm"]
+    x = (compute_features(seq, meta["features"]) - np.asarray(norm["mean"])) \
+        / np.asarray(norm["std"])
+    with torch.no_grad():
+        y = model(torch.from_numpy(x[None].astype(np.float32)))[0].double().numpy()
+    y = y * norm["target_std"] + norm["target_mean"]
+    if norm.get("residual"):
+        y = y + seq["a_sv_mps2"][:, None]
+    horizon = [round(h, 6) for h in meta["horizon_s"]]
+    grid_idx = [horizon.index(round(0.1 * k, 6)) for k in range(1, 31)]
+
+    [result] = build_all_results(tmp_path / "out", names=["predictor"])
+    fmu = FmuRunner(result.path, "pred_torch").initialize()
+    try:
+        for k in range(n):
+            fmu.set(**{name: float(seq[name][k]) for name in RAW})
+            fmu.step(DT)
+            got = fmu.get("a_pred_next", *[f"a_pred_{i}" for i in range(1, 31)])
+            assert abs(got["a_pred_next"] - y[k, 0]) <= 1e-5, k
+            fmu_grid = np.array([got[f"a_pred_{i}"] for i in range(1, 31)])
+            assert np.max(np.abs(fmu_grid - y[k, grid_idx])) <= 1e-5, k
+    finally:
+        fmu.close()
