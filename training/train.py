@@ -30,7 +30,7 @@ class TrainConfig:
 
     model: str = "lstm"  # lstm | ann
     lr: float = 1e-4
-    batch_size: int = 8
+    batch_size: int = 16
     max_epochs: int = 300
     patience: int = 5  # epochs without validation improvement before stopping
     min_delta: float = 0.0  # an improvement must beat the best by more than this
@@ -40,7 +40,7 @@ class TrainConfig:
     crop_frames: int | None = None  # max random start offset; None: a third of the sequence
     weight_decay: float = 0.0
     max_minutes: float | None = None  # wall-clock cap (recorded as stop reason)
-    residual: bool = False  # predict the change from the current acceleration
+    residual: bool = True  # predict the change from the current acceleration (see docs)
     model_args: dict = field(default_factory=dict)
 
 

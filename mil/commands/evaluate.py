@@ -18,7 +18,7 @@ def add_arguments(parser) -> None:
                         help="feature set: 'relative' (default), 'study', or comma-separated names")
     parser.add_argument("--split", default="event", choices=("event", "recording"))
     parser.add_argument("--lr", type=float, default=1e-4)
-    parser.add_argument("--batch-size", type=int, default=8)
+    parser.add_argument("--batch-size", type=int, default=16)
     parser.add_argument("--max-epochs", type=int, default=300)
     parser.add_argument("--patience", type=int, default=5)
     parser.add_argument("--max-minutes", type=float, default=None,
@@ -27,9 +27,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--checkpoints", default=None, metavar="DIR",
                         help="reuse <model>_seed<N>.pt from here instead of training")
-    parser.add_argument("--residual", action=argparse.BooleanOptionalAction, default=False,
+    parser.add_argument("--residual", action=argparse.BooleanOptionalAction, default=True,
                         help="predict the change from the current acceleration "
                              "(default: %(default)s)")
+    parser.add_argument("--crop-frames", type=int, default=None,
+                        help="max random start offset of training sequences (default: a "
+                             "third of the shortest; 0 lets the LSTM learn the window clock)")
     parser.add_argument("--no-progress", action="store_true")
 
 
@@ -51,7 +54,8 @@ def run(args) -> int:
         features=args.features, split_by=args.split,
         train=TrainConfig(lr=args.lr, batch_size=args.batch_size, max_epochs=args.max_epochs,
                           patience=args.patience, device=args.device, threads=args.threads,
-                          max_minutes=args.max_minutes, residual=args.residual),
+                          max_minutes=args.max_minutes, residual=args.residual,
+                          crop_frames=args.crop_frames),
         checkpoints_dir=Path(args.checkpoints) if args.checkpoints else None,
         progress=not args.no_progress)
     metrics = run_evaluation(cfg)

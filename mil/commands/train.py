@@ -16,7 +16,7 @@ def add_arguments(parser) -> None:
                         help="feature set: 'relative' (default), 'study', or comma-separated names")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--lr", type=float, default=1e-4, help="Adam learning rate (the study's)")
-    parser.add_argument("--batch-size", type=int, default=8)
+    parser.add_argument("--batch-size", type=int, default=16)
     parser.add_argument("--max-epochs", type=int, default=300)
     parser.add_argument("--patience", type=int, default=5,
                         help="early stopping: epochs without validation improvement")
@@ -27,9 +27,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--export", default=None, metavar="DIR",
                         help="also write weights.npz + meta.json here (LSTM only), e.g. "
                              "fmus/predictor/resources")
-    parser.add_argument("--residual", action=argparse.BooleanOptionalAction, default=False,
+    parser.add_argument("--residual", action=argparse.BooleanOptionalAction, default=True,
                         help="predict the change from the current acceleration "
                              "(default: %(default)s)")
+    parser.add_argument("--crop-frames", type=int, default=None,
+                        help="max random start offset of training sequences (default: a "
+                             "third of the shortest; 0 lets the LSTM learn the window clock)")
     parser.add_argument("--no-progress", action="store_true")
 
 
@@ -51,7 +54,7 @@ def run(args) -> int:
     cfg = TrainConfig(model=args.model, lr=args.lr, batch_size=args.batch_size,
                       max_epochs=args.max_epochs, patience=args.patience, seed=args.seed,
                       device=args.device, threads=args.threads, max_minutes=args.max_minutes,
-                      residual=args.residual)
+                      residual=args.residual, crop_frames=args.crop_frames)
     res = train_model(ds, split, cfg, progress=not args.no_progress)
     out = Path(args.out)
     ckpt_path = save_checkpoint(res.checkpoint, out / f"{args.model}_seed{args.seed}.pt")

@@ -46,7 +46,8 @@ def test_loss_falls_and_early_stopping_fires(trained, toy_dataset):
     # The model returned is the best epoch's, not the last one's.
     from training.dataset import fit_norm, to_arrays
 
-    norm = fit_norm(toy_dataset.subset(split.train))
+    norm = res.checkpoint["norm"]
+    assert norm == fit_norm(toy_dataset.subset(split.train), residual=norm["residual"])
     x, y, m = to_arrays(toy_dataset.subset(split.val), norm)
     assert _evaluate_loss(res.model, x, y, m, "cpu") == pytest.approx(best["val_loss"], rel=1e-5)
 
