@@ -41,9 +41,12 @@ def run(args) -> int:
     import math
     from pathlib import Path
 
+    import numpy as np
+
     from training.dataset import load_dataset, split_events
+    from training.evaluate import score
     from training.export import export_lstm
-    from training.train import TrainConfig, save_checkpoint, train_model
+    from training.train import TrainConfig, predict, save_checkpoint, train_model
 
     if args.batch_size < 1 or args.max_epochs < 1 or args.patience < 1:
         from mil.errors import InputError
@@ -56,6 +59,14 @@ def run(args) -> int:
                       device=args.device, threads=args.threads, max_minutes=args.max_minutes,
                       residual=args.residual, crop_frames=args.crop_frames)
     res = train_model(ds, split, cfg, progress=not args.no_progress)
+    # Held-out test metrics go into the checkpoint (and meta.json) for the record.
+    test = ds.subset(split.test)
+    a_test = np.concatenate([s.raw["a_sv_mps2"] for s in test])
+    sc = score(predict(res.model, res.checkpoint, test), test, ds.horizon_s,
+               float(a_test.max() - a_test.min()))
+    res.checkpoint["metrics"].update(
+        test_rmse_mps2=sc["rmse"], test_mae_mps2=sc["mae"], test_accuracy_pct=sc["accuracy_pct"],
+        test_rmse_by_horizon_s=sc["rmse_by_horizon_s"], test_events=len(test))
     out = Path(args.out)
     ckpt_path = save_checkpoint(res.checkpoint, out / f"{args.model}_seed{args.seed}.pt")
     (out / "history.json").write_text(json.dumps(res.history, indent=1) + "\n")
@@ -65,6 +76,8 @@ def run(args) -> int:
           f"best epoch {res.best_epoch}, validation RMSE "
           f"{best if best is None else f'{best:.4f}'} m/s² ({res.stop_reason}); "
           f"{len(split.train)}/{len(split.val)}/{len(split.test)} train/val/test events")
+    print(f"held-out test ({len(test)} events): RMSE {sc['rmse']:.4f} m/s², MAE "
+          f"{sc['mae']:.4f} m/s², accuracy {sc['accuracy_pct']:.2f} %")
     print(f"checkpoint: {ckpt_path}")
     if args.model == "lstm":
         target = Path(args.export) if args.export else out / "predictor"
