@@ -17,6 +17,8 @@ from training.dataset import EventSequence
 COLORS = {"lstm": "#1f77b4", "ann": "#d62728", "mpc": "#9467bd", "zero": "#7f7f7f",
           "constant_accel": "#2ca02c", "idm": "#ff7f0e", "measured": "#000000"}
 TEMPLATE = Path(__file__).with_name("report_template.html")
+SEED_SHADES = {"lstm": ["#1f77b4", "#6baed6", "#08306b", "#4292c6"],
+               "ann": ["#d62728", "#fc9272", "#67000d", "#ef3b2c"]}
 STUDY_ACCURACY = {"lstm": 98.5, "ann": 79.25, "mpc": 92.6}  # Singh et al., as quoted
 
 
@@ -90,15 +92,17 @@ def _curve_figures(curves: dict[str, dict[int, list[dict]]]) -> str:
     figs = []
     for model, by_seed in curves.items():
         series = []
-        for seed, hist in sorted(by_seed.items()):
+        for n, (seed, hist) in enumerate(sorted(by_seed.items())):
             if not hist:
                 continue
+            shades = SEED_SHADES.get(model, [COLORS.get(model, "#17becf")])
+            color = shades[n % len(shades)]
             ep = [h["epoch"] for h in hist]
             series.append({"label": f"train s{seed}", "x": ep,
-                           "y": [h["train_rmse_mps2"] for h in hist], "color": COLORS[model],
+                           "y": [h["train_rmse_mps2"] for h in hist], "color": color,
                            "dash": "4 3"})
             series.append({"label": f"val s{seed}", "x": ep,
-                           "y": [h["val_rmse_mps2"] for h in hist], "color": COLORS[model]})
+                           "y": [h["val_rmse_mps2"] for h in hist], "color": color})
         if series:
             figs.append(line_chart(series, f"{model.upper()}: training and validation RMSE "
                                    "(Fig. 3)", "epoch", "RMSE [m/s²]"))
