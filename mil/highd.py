@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import os
 import re
+import warnings
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -216,7 +217,12 @@ def _read_csv(path: Path, problems: list[Problem],
         problems.append(Problem(name, "", "file is empty", "a header line and data rows"))
         return None
     try:
-        df = pd.read_csv(path, low_memory=False, dtype=dtype)
+        # pandas' default chunked C parser is the fastest here (low_memory=False or explicit
+        # dtypes measured 10-40 % slower on the 45 MB tracks file); a column it cannot type
+        # consistently comes back as object and is reported by _coerce_numeric.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", pd.errors.DtypeWarning)
+            df = pd.read_csv(path, dtype=dtype)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         problems.append(Problem(name, "", f"not a readable CSV file ({exc})"))
         return None
@@ -248,6 +254,19 @@ def _coerce_numeric(df: pd.DataFrame, columns: Iterable[str], int_columns: froze
     ok = True
     for col in columns:
         s = df[col]
+        kind = s.dtype.kind
+        # Fast paths (no copy, no column write-back): integer columns that parsed as
+        # integers cannot hold NaN or fractions; float columns need only a finiteness check.
+        if kind == "i" and col in int_columns:
+            if s.dtype != np.int64:
+                df[col] = s.to_numpy().astype(np.int64)
+            continue
+        if kind == "f" and col not in int_columns:
+            values = s.to_numpy()
+            if np.isfinite(values).all():
+                if s.dtype != np.float64:
+                    df[col] = values.astype(np.float64)
+                continue
         if not pd.api.types.is_numeric_dtype(s) or pd.api.types.is_bool_dtype(s):
             num = pd.to_numeric(s, errors="coerce")
             bad = num.isna().to_numpy() & s.notna().to_numpy()
@@ -510,17 +529,14 @@ def _validate_tracks(df: pd.DataFrame | None, path: Path,
                                 "length (width) and width (height) > 0 m",
                                 _line_list(np.flatnonzero(bad))))
     # Neighbours must be vehicles present in the same frame (highD semantics).
-    key_base = int(frame.max()) + 1 if len(frame) else 1
-    keys = np.sort(ids * key_base + frame)
     frames_raw = df["frame"].to_numpy()
+    present = _presence_test(ids, frame, contiguous=not (dup.any() or gap.any()))
     for col in NEIGHBOUR_COLUMNS:
         nid = df[col].to_numpy()
         has = nid != 0
         if not has.any():
             continue
-        k = nid[has] * key_base + frames_raw[has]
-        pos = np.clip(np.searchsorted(keys, k), 0, len(keys) - 1)
-        missing = keys[pos] != k
+        missing = ~present(nid[has], frames_raw[has])
         if missing.any():
             idx = np.flatnonzero(has)[missing]
             problems.append(Problem(name, col,
@@ -536,6 +552,40 @@ def _validate_tracks(df: pd.DataFrame | None, path: Path,
     if order is not None:
         df = df.iloc[order]  # the index keeps the file rows, for line numbers below
     return df
+
+
+def _presence_test(ids: np.ndarray, frame: np.ndarray, contiguous: bool):
+    """A function ``(vehicle ids, frames) -> bool array``: does that vehicle have a row then.
+
+    ``ids``/``frame`` are sorted by (id, frame). When every track is contiguous (no gaps,
+    no duplicates: the usual case) a vehicle is present exactly between its first and last
+    frame, two table look-ups per row; otherwise one binary search per row over all
+    (id, frame) keys.
+    """
+    if contiguous and len(ids) and ids.min() >= 0 and ids.max() < 50 * len(ids) + 1000:
+        starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
+        ends = np.r_[starts[1:], len(ids)] - 1
+        size = int(ids.max()) + 1
+        first = np.full(size, 1, dtype=np.int64)
+        last = np.full(size, 0, dtype=np.int64)  # first > last: id not in the tracks
+        first[ids[starts]] = frame[starts]
+        last[ids[starts]] = frame[ends]
+
+        def present(nid: np.ndarray, f: np.ndarray) -> np.ndarray:
+            inside = (nid >= 0) & (nid < size)
+            j = np.where(inside, nid, 0)
+            return inside & (first[j] <= f) & (f <= last[j])
+
+        return present
+    key_base = int(frame.max()) + 1 if len(frame) else 1
+    keys = np.sort(ids * key_base + frame)
+
+    def present_sorted(nid: np.ndarray, f: np.ndarray) -> np.ndarray:
+        k = nid * key_base + f
+        pos = np.clip(np.searchsorted(keys, k), 0, len(keys) - 1)
+        return keys[pos] == k
+
+    return present_sorted
 
 
 def _cross_check(tracks: pd.DataFrame, vehicles: pd.DataFrame, files: dict[str, Path],
@@ -655,7 +705,7 @@ def _normalise(rid: int, folder: Path, files: dict[str, Path], raw: pd.DataFrame
     out["front_sight_m"] = raw["frontSightDistance"].to_numpy()
     out["back_sight_m"] = raw["backSightDistance"].to_numpy()
     out["lane_id"] = raw["laneId"].to_numpy()
-    tracks = pd.DataFrame(out)
+    tracks = pd.DataFrame(out, copy=False)  # fresh arrays: skip pandas' block copy
     veh = vehicles.rename(columns=TRACKS_META_FIELDS).set_index("id")
     return Recording(
         recording_id=rid,
