@@ -347,7 +347,8 @@ def resolve_recording(path: str | Path, recording_id: int | None = None) -> tupl
     return _resolve(path, recording_id)
 
 
-def read_recording(path: str | Path, recording_id: int | None = None) -> Recording:
+def read_recording(path: str | Path, recording_id: int | None = None, *,
+                   cache: bool = True) -> Recording:
     """Read, validate and normalise one highD recording.
 
     Parameters
@@ -357,6 +358,11 @@ def read_recording(path: str | Path, recording_id: int | None = None) -> Recordi
         folder holds exactly one) or any of the recording's three files.
     recording_id:
         The recording's number (``XX`` in the file names).
+    cache:
+        Use the parsed-recording cache (:mod:`mil.highd_cache`; also off when the
+        environment sets ``MIL_CACHE=0``): files whose path, size, mtime and inode match a
+        stored entry are loaded from it without parsing or validating again (they passed
+        validation when stored); otherwise a successful read is stored for next time.
 
     Raises :class:`~mil.errors.ValidationError` listing every problem found (file,
     column, file lines): missing files or columns, empty files, unparseable values, NaN,
@@ -366,6 +372,24 @@ def read_recording(path: str | Path, recording_id: int | None = None) -> Recordi
     """
     folder, rid = _resolve(path, recording_id)
     files = recording_files(folder, rid)
+    stamps = None
+    if cache:
+        from mil import highd_cache
+
+        stamps = highd_cache.file_stamps(files) if highd_cache.enabled_by_env() else None
+        if highd_cache.wants_cache(stamps):
+            hit = highd_cache.load(stamps)
+            if hit is not None:
+                return Recording(folder=folder, files=files, **hit)
+        else:
+            stamps = None
+    rec = _read_validated(folder, rid, files)
+    if stamps is not None and highd_cache.file_stamps(files) == stamps:  # unchanged meanwhile
+        highd_cache.store(rec, stamps)
+    return rec
+
+
+def _read_validated(folder: Path, rid: int, files: dict[str, Path]) -> Recording:
     problems: list[Problem] = []
     text = {"month": str, "weekDay": str, "startTime": str,
             "upperLaneMarkings": str, "lowerLaneMarkings": str}
@@ -393,7 +417,7 @@ def read_recording(path: str | Path, recording_id: int | None = None) -> Recordi
 
 
 def read_recordings(folder: str | Path, ids: Iterable[int] | None = None,
-                    progress: bool = True) -> list[Recording]:
+                    progress: bool = True, *, cache: bool = True) -> list[Recording]:
     """Read every recording in ``folder`` (or those in ``ids``), with a tqdm progress bar.
 
     Problems of all recordings are collected and raised together as one
@@ -413,7 +437,7 @@ def read_recordings(folder: str | Path, ids: Iterable[int] | None = None,
     recordings, problems = [], []
     for rid in tqdm(id_list, desc="reading highD", unit="rec", disable=not progress):
         try:
-            recordings.append(read_recording(folder, rid))
+            recordings.append(read_recording(folder, rid, cache=cache))
         except ValidationError as exc:
             problems.extend(exc.problems)
     if problems:

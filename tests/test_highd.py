@@ -1,6 +1,7 @@
 """mil.highd: round trip, direction normalisation, consistency, and malformed files."""
 from __future__ import annotations
 
+import os
 import shutil
 from pathlib import Path
 
@@ -425,3 +426,108 @@ def test_line_numbers_refer_to_the_file_even_when_rows_are_unsorted(bad):
     df.to_csv(files["tracks"], index=False)
     msg = _problems(folder)
     assert "01_tracks.csv: laneId (line 2): outside the lane markings" in msg
+
+
+# ----------------------------------------------------------------------------- cache
+
+
+@pytest.fixture()
+def cached(tmp_path: Path, monkeypatch):
+    """The fixture recording with the parsed-recording cache in tmp_path/cache, on for
+    small files too; yields (data folder, cache folder)."""
+    from mil import highd_cache
+
+    folder = tmp_path / "rec"
+    shutil.copytree(FIXTURE, folder)
+    monkeypatch.setenv("MIL_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("MIL_CACHE", raising=False)
+    monkeypatch.setattr(highd_cache, "MIN_TRACKS_BYTES", 0)
+    return folder, tmp_path / "cache" / "highd"
+
+
+def _assert_same_recording(a: highd.Recording, b: highd.Recording) -> None:
+    pd.testing.assert_frame_equal(a.tracks, b.tracks, check_exact=True)
+    pd.testing.assert_frame_equal(a.vehicles, b.vehicles, check_exact=True)
+    for name in ("recording_id", "frame_rate_hz", "meta", "upper_lane_markings_m",
+                 "lower_lane_markings_m", "x_extent_m", "folder", "files"):
+        assert getattr(a, name) == getattr(b, name), name
+
+
+def _entries(cache: Path) -> list[Path]:
+    return sorted(cache.glob("*.npz")) if cache.is_dir() else []
+
+
+def _no_parsing(monkeypatch) -> None:
+    def fail(*_args):
+        raise AssertionError("parsed although the cache entry is valid")
+    monkeypatch.setattr(highd, "_read_validated", fail)
+
+
+def test_cache_hit_returns_the_data_of_a_fresh_read_without_parsing(cached, monkeypatch):
+    folder, cache = cached
+    fresh = highd.read_recording(folder, 1, cache=False)
+    assert _entries(cache) == []
+    stored = highd.read_recording(folder, 1)
+    assert len(_entries(cache)) == 1
+    _no_parsing(monkeypatch)
+    hit = highd.read_recording(folder, 1)
+    _assert_same_recording(hit, fresh)
+    _assert_same_recording(stored, fresh)
+    assert not any(p.name.startswith(".tmp") for p in cache.iterdir())  # atomic writes
+
+
+def test_cache_modified_file_is_read_again(cached):
+    folder, cache = cached
+    files = highd.recording_files(folder, 1)
+    before = highd.read_recording(folder, 1)
+    st = files["tracks"].stat()
+    _edit_csv(files["tracks"], lambda df: df.assign(frontSightDistance="123.45"))
+    os.utime(files["tracks"], ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))  # a later edit
+    after = highd.read_recording(folder, 1)
+    assert (after.tracks["front_sight_m"] == 123.45).all()
+    assert not (before.tracks["front_sight_m"] == 123.45).all()
+    assert len(_entries(cache)) == 1  # the stale entry was replaced, not kept beside
+    _assert_same_recording(highd.read_recording(folder, 1, cache=False), after)
+    # An edit that breaks the file is reported, never served from the cache.
+    _edit_csv(files["tracks"], lambda df: df.assign(xVelocity="fast"))
+    os.utime(files["tracks"], ns=(st.st_atime_ns, st.st_mtime_ns + 2 * 10**9))
+    with pytest.raises(ValidationError, match="xVelocity"):
+        highd.read_recording(folder, 1)
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "empty"])
+def test_cache_corrupted_entry_is_ignored_and_rewritten(cached, monkeypatch, damage):
+    folder, cache = cached
+    fresh = highd.read_recording(folder, 1)
+    (entry,) = _entries(cache)
+    data = entry.read_bytes()
+    entry.write_bytes({"garbage": b"not an npz" * 50, "truncated": data[: len(data) // 2],
+                       "empty": b""}[damage])
+    _assert_same_recording(highd.read_recording(folder, 1), fresh)
+    _no_parsing(monkeypatch)  # rewritten: the next read is a hit again
+    _assert_same_recording(highd.read_recording(folder, 1), fresh)
+
+
+def test_cache_off_never_writes(cached, monkeypatch, tmp_path):
+    folder, cache = cached
+    highd.read_recording(folder, 1, cache=False)
+    highd.read_recordings(folder, progress=False, cache=False)
+    monkeypatch.setenv("MIL_CACHE", "0")
+    highd.read_recording(folder, 1)
+    assert not cache.exists()
+
+
+def test_cache_skips_small_files_and_survives_an_unusable_cache_folder(bad, monkeypatch,
+                                                                        tmp_path):
+    folder, _ = bad
+    monkeypatch.setenv("MIL_CACHE_DIR", str(tmp_path / "cache"))
+    highd.read_recording(folder, 1)  # the fixture is far below MIN_TRACKS_BYTES
+    assert not (tmp_path / "cache").exists()
+    from mil import highd_cache
+
+    monkeypatch.setattr(highd_cache, "MIN_TRACKS_BYTES", 0)
+    blocker = tmp_path / "not_a_folder"
+    blocker.write_text("x")
+    monkeypatch.setenv("MIL_CACHE_DIR", str(blocker))
+    rec = highd.read_recording(folder, 1)  # cannot store: still returns the recording
+    assert len(rec.tracks) > 0 and blocker.read_text() == "x"
