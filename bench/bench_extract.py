@@ -5,8 +5,10 @@ Baseline: the way highD's own Python tooling (``read_csv.py`` of highD-dataset) 
 same three files -- pandas ``read_csv``, ``groupby`` track id into one dict of numpy arrays
 per track -- then the same cut-in rules applied with a per-track Python loop.
 
-Both run side by side in this process; medians over ``--repeats``. Both must find the same
-events (checked and printed).
+All run side by side in this process, medians over ``--repeats``, in three columns:
+the baseline, mil cold (``read_recording(cache=False)``: parse + validate + normalise every
+time) and mil warm (a hit of the parsed-recording cache, in a private temporary cache
+folder). All must find the same events (checked and printed).
 
     python bench/bench_extract.py                      # generates a recording with mil synth
     python bench/bench_extract.py --recording DIR/01_tracks.csv
@@ -14,6 +16,7 @@ events (checked and printed).
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
@@ -184,41 +187,72 @@ def timed(fn, repeats: int):
     return statistics.median(times), result
 
 
+def _cache_env(cache_root: Path):
+    """Route mil's parsed-recording cache to a private folder for this run."""
+    os.environ["MIL_CACHE_DIR"] = str(cache_root)
+    os.environ.pop("MIL_CACHE", None)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--recording", help="a recording's XX_tracks.csv (default: generate one)")
     ap.add_argument("--duration-s", type=float, default=900.0,
                     help="length of the generated recording (default 900 s)")
     ap.add_argument("--seed", type=int, default=99)
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args(argv)
     crit = CutinCriteria()
     with tempfile.TemporaryDirectory() as tmp:
+        _cache_env(Path(tmp) / "cache")  # never the user's cache, removed afterwards
         if args.recording:
             folder, rid = highd._resolve(args.recording, None)
         else:
-            folder, rid = generate(Path(tmp), args.duration_s, args.seed)
-        n_rows = len(pd.read_csv(highd.recording_files(folder, rid)["tracks"], usecols=["id"]))
-        print(f"recording {rid} in {folder}: {n_rows} track rows")
+            folder, rid = generate(Path(tmp) / "data", args.duration_s, args.seed)
+        tracks_file = highd.recording_files(folder, rid)["tracks"]
+        t_parse, raw = timed(lambda: pd.read_csv(tracks_file), args.repeats)
+        n_rows = len(raw)
+        del raw
+        print(f"recording {rid} in {folder}: {n_rows} track rows "
+              f"({tracks_file.stat().st_size / 1e6:.0f} MB tracks file)")
         if n_rows < MIN_ROWS:
             print(f"warning: fewer than {MIN_ROWS} rows, not a full-size recording "
                   "(use a longer --duration-s)")
-        t_mil_read, rec = timed(lambda: highd.read_recording(folder, rid), args.repeats)
-        t_mil_det, ev_mil = timed(lambda: mil_detect(rec, crit), args.repeats)
-        t_base_read, data = timed(lambda: baseline_read(folder, rid), args.repeats)
-        t_base_det, ev_base = timed(lambda: baseline_detect(data, crit), args.repeats)
-    t_mil, t_base = t_mil_read + t_mil_det, t_base_read + t_base_det
-    print(f"medians of {args.repeats} runs, seconds (rows/s)")
-    print(f"{'stage':<10} {'mil':>22} {'baseline':>22} {'ratio':>7}")
-    for name, a, b in (("read", t_mil_read, t_base_read), ("detect", t_mil_det, t_base_det),
-                       ("total", t_mil, t_base)):
-        print(f"{name:<10} {a:9.3f} ({n_rows / a:10,.0f}) {b:9.3f} ({n_rows / b:10,.0f}) "
-              f"{b / a:6.1f}x")
-    print("mil: highd.read_recording (validated, normalised) + cutin.detect_cutins; baseline: "
-          "highD read_csv.py (pandas + groupby into per-track dicts) + per-track Python loop")
-    print(f"speed-up of the whole pipeline: {t_base / t_mil:.1f}x (target >= 5x); "
-          f"mil full recording: {t_mil:.2f} s (target < 5 s)")
-    print(f"events: mil {len(ev_mil)}, baseline {len(ev_base)}, identical: {ev_mil == ev_base}")
+        t = {}
+        t["base", "read"], data = timed(lambda: baseline_read(folder, rid), args.repeats)
+        t["base", "detect"], ev_base = timed(lambda: baseline_detect(data, crit), args.repeats)
+        t["cold", "read"], rec = timed(lambda: highd.read_recording(folder, rid, cache=False),
+                                       args.repeats)
+        t["cold", "detect"], ev_cold = timed(lambda: mil_detect(rec, crit), args.repeats)
+        t0 = time.perf_counter()
+        highd.read_recording(folder, rid)  # miss: parse, validate, store the entry
+        t_store = time.perf_counter() - t0
+        t["warm", "read"], rec_w = timed(lambda: highd.read_recording(folder, rid), args.repeats)
+        t["warm", "detect"], ev_warm = timed(lambda: mil_detect(rec_w, crit), args.repeats)
+        same_data = rec.tracks.equals(rec_w.tracks) and rec.vehicles.equals(rec_w.vehicles)
+    for k in ("base", "cold", "warm"):
+        t[k, "total"] = t[k, "read"] + t[k, "detect"]
+    print(f"medians of {args.repeats} runs: seconds (rows/s); ratio = baseline / mil")
+    print(f"{'stage':<7} {'baseline (highD-style)':>24} {'mil cold (no cache)':>24} {'ratio':>6} "
+          f"{'mil warm (cache hit)':>24} {'ratio':>6}")
+    for stage in ("read", "detect", "total"):
+        cells = []
+        for k in ("base", "cold", "warm"):
+            v = t[k, stage]
+            cells.append(f"{v:8.3f} ({n_rows / v:12,.0f})")
+            if k != "base":
+                cells.append(f"{t['base', stage] / v:5.1f}x")
+        print(f"{stage:<7} {cells[0]:>24} {cells[1]:>24} {cells[2]:>6} {cells[3]:>24} "
+              f"{cells[4]:>6}")
+    print(f"reference: pd.read_csv of the tracks file alone {t_parse:.3f} s; first mil read "
+          f"with the cache on (miss: parse + validate + store) {t_store:.3f} s")
+    print("baseline: highD read_csv.py (pandas + groupby into per-track dicts, no checks) + "
+          "per-track Python loop; mil cold: highd.read_recording(cache=False) (validated, "
+          "normalised) + cutin.detect_cutins; mil warm: the same with the parsed-recording cache")
+    for k, label in (("cold", "cold"), ("warm", "warm")):
+        print(f"whole pipeline, mil {label}: {t['base', 'total'] / t[k, 'total']:.1f}x the "
+              f"baseline (target >= 5x), {t[k, 'total']:.2f} s per recording (target < 5 s)")
+    print(f"events: baseline {len(ev_base)}, mil cold {len(ev_cold)}, mil warm {len(ev_warm)}; "
+          f"identical: {ev_base == ev_cold == ev_warm}; cached data equals fresh read: {same_data}")
     return 0
 
 

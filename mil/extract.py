@@ -47,8 +47,10 @@ def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinCriteria | None 
                 window_after: int = DEFAULT_WINDOW_AFTER,
                 scenario_options: ScenarioOptions | None = None,
                 recordings: Iterable[int] | None = None, with_scenarios: bool = True,
-                progress: bool = False) -> ExtractResult:
+                progress: bool = False, cache: bool = True) -> ExtractResult:
     """Read the recordings of ``highd_dir`` one at a time and extract their cut-ins.
+
+    ``cache``: use the parsed-recording cache of :func:`mil.highd.read_recording`.
 
     Validation problems of all recordings are collected and raised together.
     """
@@ -84,7 +86,7 @@ def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinCriteria | None 
     n_rows = 0
     for rid in tqdm(ids, desc="extracting cut-ins", unit="rec", disable=not progress):
         try:
-            rec = highd.read_recording(folder, rid)
+            rec = highd.read_recording(folder, rid, cache=cache)
         except ValidationError as exc:
             errors.extend(exc.problems)
             continue
@@ -154,7 +156,7 @@ def extract(highd_dir: str | os.PathLike, out_dir: str | os.PathLike, *,
             window_before: int = DEFAULT_WINDOW_BEFORE, window_after: int = DEFAULT_WINDOW_AFTER,
             scenario_options: ScenarioOptions | None = None,
             recordings: Iterable[int] | None = None, with_scenarios: bool = True,
-            progress: bool = False) -> ExtractResult:
+            progress: bool = False, cache: bool = True) -> ExtractResult:
     """Find the aggressive cut-ins of ``highd_dir`` and write them to ``out_dir``.
 
     Writes ``out_dir/events.csv`` (one row per event), ``out_dir/features.csv`` (per frame,
@@ -165,7 +167,8 @@ def extract(highd_dir: str | os.PathLike, out_dir: str | os.PathLike, *,
     crit = criteria or CutinCriteria()
     result = find_cutins(highd_dir, criteria=crit, window_before=window_before,
                          window_after=window_after, scenario_options=scenario_options,
-                         recordings=recordings, with_scenarios=with_scenarios, progress=progress)
+                         recordings=recordings, with_scenarios=with_scenarios, progress=progress,
+                         cache=cache)
     settings = {"highd_dir": str(highd_dir), "criteria": crit.as_dict(),
                 "window_before": window_before, "window_after": window_after,
                 "scenario_options": asdict(scenario_options) if scenario_options else None}

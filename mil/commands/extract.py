@@ -69,6 +69,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "injected_cutins.csv, else highd)")
     s.add_argument("--dataset", help="provenance text for source.dataset (default HIGHD_DIR)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--no-cache", action="store_true",
+                        help="do not use the parsed-recording cache ($MIL_CACHE_DIR/highd, "
+                        "default ~/.cache/mil/highd; see docs/highd.md)")
 
 
 def run(args) -> int:
@@ -101,7 +104,8 @@ def run(args) -> int:
     result = extract(folder, args.out, scenarios_dir=args.scenarios_dir, criteria=criteria,
                      window_before=args.window_before, window_after=args.window_after,
                      scenario_options=options, recordings=args.recordings,
-                     with_scenarios=not args.no_scenarios, progress=not args.no_progress)
+                     with_scenarios=not args.no_scenarios, progress=not args.no_progress,
+                     cache=not args.no_cache)
     scen = args.scenarios_dir or str(Path(args.out) / "scenarios")
     print(f"{len(result.events)} cut-ins in {len(result.recordings)} recording(s) "
           f"({result.n_track_rows} track rows): {Path(args.out) / 'events.csv'}, "
