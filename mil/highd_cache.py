@@ -17,7 +17,8 @@ Safety rules:
   rewritten, never an error; ``allow_pickle=False``, so an entry cannot run code;
 - writes go to a temporary file in the cache folder, then ``os.replace`` (atomic);
 - entries live in ``$MIL_CACHE_DIR/highd`` (default ``~/.cache/mil/highd``), never next to
-  the data; least recently used entries are removed beyond ``$MIL_CACHE_MAX_GB`` (4 GiB);
+  the data; after each store, entries whose recording files are gone are removed, then
+  the least recently used ones beyond ``$MIL_CACHE_MAX_GB`` (4 GiB);
 - recordings with a tracks file under :data:`MIN_TRACKS_BYTES` are not cached (they parse
   in milliseconds), ``MIL_CACHE=0`` or ``read_recording(..., cache=False)`` turns it off.
 
@@ -187,19 +188,39 @@ def store(rec, stamps: dict[str, list]) -> bool:
     finally:
         if tmp is not None:
             tmp.unlink(missing_ok=True)
-    _prune(folder)
+    _prune(folder, entry_path(stamps))
     return True
 
 
-def _prune(folder: Path) -> None:
-    """Remove least recently used entries beyond ``$MIL_CACHE_MAX_GB`` (default 4)."""
+def _source_gone(path: Path) -> bool:
+    """True when the entry's recording files no longer exist (or the entry is unreadable)."""
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            stamps = json.loads(bytes(npz[_HEADER]).decode())["stamps"]
+        return not all(Path(stamp[0]).exists() for stamp in stamps.values())
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile):
+        return True
+
+
+def _prune(folder: Path, keep: Path) -> None:
+    """Remove entries of recordings that no longer exist (e.g. temporary folders), then
+    the least recently used ones beyond ``$MIL_CACHE_MAX_GB`` (default 4). Runs after each
+    store, i.e. only on a cache miss; other processes' temporary files are left alone."""
     try:
         limit = float(os.environ.get("MIL_CACHE_MAX_GB", _DEFAULT_MAX_GB)) * 2**30
     except ValueError:
         limit = _DEFAULT_MAX_GB * 2**30
     try:
-        entries = [(p.stat().st_mtime_ns, p.stat().st_size, p) for p in folder.glob("*.npz")]
-        total = sum(size for _, size, _ in entries)
+        entries = []
+        for p in folder.glob("*.npz"):
+            if p.name.startswith(".tmp-") or p == keep:
+                continue
+            st = p.stat()
+            if _source_gone(p):
+                p.unlink(missing_ok=True)
+            else:
+                entries.append((st.st_mtime_ns, st.st_size, p))
+        total = sum(size for _, size, _ in entries) + keep.stat().st_size
         for _, size, p in sorted(entries):
             if total <= limit:
                 break

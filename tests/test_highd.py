@@ -454,7 +454,9 @@ def _assert_same_recording(a: highd.Recording, b: highd.Recording) -> None:
 
 
 def _entries(cache: Path) -> list[Path]:
-    return sorted(cache.glob("*.npz")) if cache.is_dir() else []
+    if not cache.is_dir():
+        return []
+    return sorted(p for p in cache.glob("*.npz") if not p.name.startswith(".tmp"))
 
 
 def _no_parsing(monkeypatch) -> None:
@@ -531,3 +533,22 @@ def test_cache_skips_small_files_and_survives_an_unusable_cache_folder(bad, monk
     monkeypatch.setenv("MIL_CACHE_DIR", str(blocker))
     rec = highd.read_recording(folder, 1)  # cannot store: still returns the recording
     assert len(rec.tracks) > 0 and blocker.read_text() == "x"
+
+
+def test_cache_drops_entries_of_deleted_recordings(cached, tmp_path):
+    folder, cache = cached
+    other = tmp_path / "other"
+    shutil.copytree(FIXTURE, other)
+    highd.read_recording(other, 1)
+    shutil.rmtree(other)
+    (cache / ".tmp-in-progress.npz").write_bytes(b"another process is writing")
+    highd.read_recording(folder, 1)  # a miss: stores, then prunes
+    (entry,) = _entries(cache)
+    assert entry == highd_cache_entry(folder)
+    assert (cache / ".tmp-in-progress.npz").exists()
+
+
+def highd_cache_entry(folder: Path) -> Path:
+    from mil import highd_cache
+
+    return highd_cache.entry_path(highd_cache.file_stamps(highd.recording_files(folder, 1)))
