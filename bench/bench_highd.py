@@ -3,7 +3,7 @@
 Side by side in one run, medians of --repeats:
 
 1. read + validate + normalise one full-size recording with ``mil.highd.read_recording``
-   vs a baseline that reads the same files the way highD's own Python tooling does
+   (cold: ``cache=False``; warm: a hit of the parsed-recording cache) vs a baseline that reads the same files the way highD's own Python tooling does
    (pandas, then group by track into one dict of arrays per vehicle), without validation;
 2. highD's eight neighbour columns for all rows: ``mil.synth.compute_neighbours``
    (one sort of the whole table) vs a per-frame Python loop over the vehicles of each
@@ -16,6 +16,7 @@ Side by side in one run, medians of --repeats:
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import tempfile
@@ -99,12 +100,19 @@ def main(argv: list[str] | None = None) -> int:
                   f"--seed {args.seed}: {gen_s:.1f} s for {st['rows']} rows, "
                   f"{st['vehicles']} vehicles, {st['cutins_recorded']} cut-ins "
                   f"({args.duration_s / gen_s:.0f}x real time)")
-        t_mil, rec = timed(lambda: highd.read_recording(folder, rid), args.repeats)
+        t_mil, rec = timed(lambda: highd.read_recording(folder, rid, cache=False),
+                           args.repeats)
         t_base, _ = timed(lambda: baseline_read(folder, rid), args.repeats)
+        os.environ["MIL_CACHE_DIR"] = str(Path(tmp) / "cache")  # private, removed afterwards
+        os.environ.pop("MIL_CACHE", None)
+        highd.read_recording(folder, rid)  # store the entry
+        t_warm, _ = timed(lambda: highd.read_recording(folder, rid), args.repeats)
         n = len(rec.tracks)
-        print(f"read {n} rows: mil.highd (validate + normalise) {t_mil:.3f} s "
-              f"({n / t_mil:,.0f} rows/s) | baseline (pandas + per-track dicts, no checks) "
-              f"{t_base:.3f} s ({n / t_base:,.0f} rows/s) | ratio {t_base / t_mil:.2f}x")
+        print(f"read {n} rows: baseline (pandas + per-track dicts, no checks) {t_base:.3f} s "
+              f"({n / t_base:,.0f} rows/s) | mil.highd cold (parse + validate + normalise) "
+              f"{t_mil:.3f} s ({n / t_mil:,.0f} rows/s), ratio {t_base / t_mil:.2f}x | "
+              f"mil.highd warm (cache hit) {t_warm:.3f} s ({n / t_warm:,.0f} rows/s), "
+              f"ratio {t_base / t_warm:.1f}x")
 
         t = rec.tracks
         n_lanes = max(rec.lanes_per_direction.values())
