@@ -161,6 +161,14 @@ def run_evaluation(cfg: EvalConfig) -> dict:
                 src = Path(cfg.checkpoints_dir) / ckpt_path.name
                 model, ckpt = load_checkpoint(src)
                 check_compatible(ckpt, ds, str(src))
+                # Another dataset or split could put its training events into our test set.
+                if ckpt["data_hash"] != ds.data_hash or \
+                        ckpt.get("split", {}).get("by") != split.by:
+                    raise InputError(
+                        f"checkpoint was trained on data {ckpt['data_hash']} split by "
+                        f"{ckpt.get('split', {}).get('by')}, not on {ds.data_hash} split by "
+                        f"{split.by}: its training events may be among the test events",
+                        file=str(src), field="data_hash")
             else:
                 res = train_model(ds, split, replace(cfg.train, model=m, seed=seed),
                                   progress=cfg.progress)

@@ -123,6 +123,9 @@ def test_cli_train_and_evaluate(toy_dir, tmp_path, capsys):
     assert rc == 2
     assert "feature set mismatch" in capsys.readouterr().err
     assert main(["evaluate", "--data", str(toy_dir), "--model", "gpt"]) == 2
+    rc = main(["evaluate", "--data", str(toy_dir), "--out", str(tmp_path / "e3"), "--seeds", "0",
+               "--model", "lstm", "--split", "recording", "--checkpoints", str(ev / "checkpoints")])
+    assert rc == 2 and "may be among the test events" in capsys.readouterr().err
 
 
 def test_residual_model_parity(toy_dataset, tmp_path):
