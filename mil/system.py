@@ -282,7 +282,16 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
             bad(f"{fld}.parameters", "expected a mapping variable -> value")
             raw_params = {}
         for var, val in raw_params.items():
-            v = _parse_value(val, f"{fld}.parameters.{var}", bad, allow_series=False)
+            default = None
+            if isinstance(val, dict):  # {value: scenario.x, default: constant}
+                extra = set(val) - {"value", "default"}
+                if "value" not in val or extra:
+                    bad(f"{fld}.parameters.{var}", "invalid parameter mapping",
+                        "a value, or {value: scenario.<key>, default: constant}")
+                    continue
+                val, default = val["value"], val.get("default")
+            v = _parse_value(val, f"{fld}.parameters.{var}", bad, allow_series=False,
+                             default=default)
             if v is not None:
                 params[str(var)] = v
         fmus[inst] = FmuSpec(inst, fmu, params)

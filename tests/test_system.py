@@ -65,6 +65,8 @@ MALFORMED = {
     "fed_twice.yaml": ("inputs[9].to", "plant.a_cmd_mps2 is already fed by connections[5]"),
     "bad_range.yaml": ("inputs[8].k", "invalid range [30, 1]"),
     "bad_parameter_type.yaml": ("fmus.controller.parameters.use_ref", "expected true/false"),
+    "bad_parameter_mapping.yaml": ("fmus.controller.parameters.v_set_mps",
+                                   "invalid parameter mapping"),
     "unknown_key.yaml": ("conections", "unknown key"),
     "sets_an_output.yaml": ("fmus.plant.parameters.gap_m", "causality 'output'"),
     "literal_as_from.yaml": ("inputs[8].from", "invalid source 0.0"),
@@ -127,3 +129,19 @@ connections:
     # both with feedthrough: an algebraic loop, broken at the first declared (b)
     interfaces["a"] = _iface("a", ["u"], {"y": None})  # undeclared = depends on all inputs
     assert step_order(system, interfaces) == ["b", "a"]
+
+
+def test_parameter_default_applies_when_the_scenario_has_no_value(interfaces):
+    import dataclasses
+
+    from mil.master import _resolve_value
+    from mil.scenario import load_scenario
+
+    system = load_system("mpc", interfaces)
+    v_set = system.fmus["controller"].parameters["v_set_mps"]
+    sc = load_scenario(sorted((Path(__file__).parents[1] / "scenarios").glob("cutin_*.yaml"))[0])
+    problems = []
+    assert _resolve_value(v_set, sc, system, "f", 1, problems, series_ok=False) == sc.sv.v_set_mps
+    no_set = dataclasses.replace(sc, sv=dataclasses.replace(sc.sv, v_set_mps=None))
+    assert _resolve_value(v_set, no_set, system, "f", 1, problems, series_ok=False) == 30.0
+    assert problems == []

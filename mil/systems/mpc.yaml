@@ -14,6 +14,9 @@ fmus:
   controller:
     fmu: controller
     parameters:
+      # the driver's set speed: the SV's recorded speed at the scenario start (mil extract
+      # writes sv.v_set_mps); MathWorks' 30 m/s where a scenario has none
+      v_set_mps: {value: scenario.sv.v_set_mps, default: 30.0}
       use_ref: false
 connections:
   - {from: plant.gap_m, to: controller.gap_m}
