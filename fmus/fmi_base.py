@@ -18,6 +18,7 @@ import math
 from collections.abc import Iterable, Mapping
 from xml.etree.ElementTree import Element, SubElement
 
+from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real
 
@@ -354,3 +355,43 @@ def _balance_pythonfmu_references(slave) -> None:
     incref.restype = None
     for obj in (type(slave), slave, slave.log_queue):
         incref(obj)
+
+
+class DeclaredSlave(Fmi2Slave):
+    """Value access shared by the mil FMUs: every variable lives in ``self._decl``
+    (:class:`Declarations`), Real inputs must be finite, and ``_inputs_changed`` tells a
+    subclass that an input changed (the plant drops its cached sensor values)."""
+
+    def _inputs_changed(self) -> None:
+        pass
+
+    @fmi_entry
+    def set_real(self, vrs, values):
+        check_finite_reals(self, vrs, values)
+        self._decl.set("Real", vrs, values)
+        self._inputs_changed()
+
+    @fmi_entry
+    def set_boolean(self, vrs, values):
+        self._decl.set("Boolean", vrs, values)
+        self._inputs_changed()
+
+    @fmi_entry
+    def set_integer(self, vrs, values):
+        self._decl.set("Integer", vrs, values)
+
+    @fmi_entry
+    def get_real(self, vrs):
+        return self._decl.get("Real", vrs)
+
+    @fmi_entry
+    def get_boolean(self, vrs):
+        return self._decl.get("Boolean", vrs)
+
+    @fmi_entry
+    def get_integer(self, vrs):
+        return self._decl.get("Integer", vrs)
+
+    @fmi_entry
+    def terminate(self):
+        release(self)

@@ -11,7 +11,6 @@ from __future__ import annotations
 import controller_core
 import mil_controller_fmi as fmi_base
 import numpy as np
-from pythonfmu import Fmi2Slave
 from pythonfmu.default_experiment import DefaultExperiment
 
 #: Reference inputs a_ref_1..a_ref_K at t + k * REF_STEP_S (the predictor's MPC grid).
@@ -56,7 +55,7 @@ STATE_INPUTS = ("gap_m", "v_rel_mps", "v_mps", "a_mps2")
 OUTPUTS = ("a_cmd_mps2", "solver_status", "solve_time_s", "fallback")
 
 
-class MilController(Fmi2Slave):
+class MilController(fmi_base.DeclaredSlave):
     author = "mil"
     description = ("Linear MPC adaptive cruise controller (constant time gap, ISO 15622 "
                    "limits, soft safety constraints, OSQP via CasADi, warm start)")
@@ -136,31 +135,7 @@ class MilController(Fmi2Slave):
         return np.interp(self._ref_grid, REF_TIMES_S, ref)
 
     # -- FMI (every method C calls is an fmi_entry: errors are logged, then fmi2Fatal) ----
-    @fmi_base.fmi_entry
-    def set_real(self, vrs, values):
-        fmi_base.check_finite_reals(self, vrs, values)
-        self._decl.set("Real", vrs, values)
-
-    @fmi_base.fmi_entry
-    def set_boolean(self, vrs, values):
-        self._decl.set("Boolean", vrs, values)
-
-    @fmi_base.fmi_entry
-    def set_integer(self, vrs, values):
-        self._decl.set("Integer", vrs, values)
-
-    @fmi_base.fmi_entry
-    def get_real(self, vrs):
-        return self._decl.get("Real", vrs)
-
-    @fmi_base.fmi_entry
-    def get_boolean(self, vrs):
-        return self._decl.get("Boolean", vrs)
-
-    @fmi_base.fmi_entry
-    def get_integer(self, vrs):
-        return self._decl.get("Integer", vrs)
-
+    # set_/get_* and terminate: fmi_base.DeclaredSlave
     @fmi_base.fmi_entry
     def exit_initialization_mode(self):
         self._ensure_core()
@@ -197,9 +172,6 @@ class MilController(Fmi2Slave):
         return True
 
     # -- FMU state --------------------------------------------------------------------------
-    @fmi_base.fmi_entry
-    def terminate(self):
-        fmi_base.release(self)
 
     @fmi_base.fmi_entry
     def _get_fmu_state(self):

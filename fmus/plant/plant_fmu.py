@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import mil_plant_fmi as fmi_base
 import plant_core
-from pythonfmu import Fmi2Slave
 from pythonfmu.default_experiment import DefaultExperiment
 
 #: FMI parameter name -> (PlantParams field or initial state, unit, description)
@@ -35,7 +34,7 @@ SENSOR_OUTPUTS = ("gap_m", "v_rel_mps", "ttc_s", "thw_s", "has_target")
 VEHICLE_INPUT_NAMES = tuple(f"{w}_{n}" for w in WHO for n in (*VEHICLE_INPUTS, "in_lane"))
 
 
-class MilPlant(Fmi2Slave):
+class MilPlant(fmi_base.DeclaredSlave):
     author = "mil"
     description = ("Subject-vehicle longitudinal dynamics (first-order actuator lag, exact "
                    "discretisation) with a forward sensor for the nearest in-lane vehicle")
@@ -144,32 +143,9 @@ class MilPlant(Fmi2Slave):
                                             self.pv_x_m, self.pv_length_m)
 
     # -- FMI (every method C calls is an fmi_entry: errors are logged, then fmi2Fatal) ----
-    @fmi_base.fmi_entry
-    def set_real(self, vrs, values):
-        fmi_base.check_finite_reals(self, vrs, values)
-        self._decl.set("Real", vrs, values)
-        self._sensed = None
-
-    @fmi_base.fmi_entry
-    def set_boolean(self, vrs, values):
-        self._decl.set("Boolean", vrs, values)
-        self._sensed = None
-
-    @fmi_base.fmi_entry
-    def set_integer(self, vrs, values):
-        self._decl.set("Integer", vrs, values)
-
-    @fmi_base.fmi_entry
-    def get_real(self, vrs):
-        return self._decl.get("Real", vrs)
-
-    @fmi_base.fmi_entry
-    def get_boolean(self, vrs):
-        return self._decl.get("Boolean", vrs)
-
-    @fmi_base.fmi_entry
-    def get_integer(self, vrs):
-        return self._decl.get("Integer", vrs)
+    # set_/get_* and terminate: fmi_base.DeclaredSlave
+    def _inputs_changed(self) -> None:
+        self._sensed = None  # the sensor outputs follow the replayed vehicles' inputs
 
     @fmi_base.fmi_entry
     def exit_initialization_mode(self):
@@ -183,10 +159,6 @@ class MilPlant(Fmi2Slave):
         return True
 
     # -- FMU state (the whole state, not only the registered variables) ---------------------
-    @fmi_base.fmi_entry
-    def terminate(self):
-        fmi_base.release(self)
-
     @fmi_base.fmi_entry
     def _get_fmu_state(self):
         d = self._decl

@@ -14,7 +14,6 @@ from pathlib import Path
 import mil_predictor_fmi as fmi_base
 import numpy as np
 import predictor_core
-from pythonfmu import Fmi2Slave
 from pythonfmu.default_experiment import DefaultExperiment
 
 #: Outputs a_pred_1..a_pred_K at t + k * GRID_STEP_S (the MPC grid, docs/contracts.md).
@@ -33,7 +32,7 @@ INPUTS = {
 }
 
 
-class MilPredictor(Fmi2Slave):
+class MilPredictor(fmi_base.DeclaredSlave):
     author = "mil"
     description = ("LSTM predictor of the subject vehicle's human-like acceleration during a "
                    "cut-in (numpy inference of the weights in resources/lstm)")
@@ -79,15 +78,7 @@ class MilPredictor(Fmi2Slave):
         return np.interp(GRID_S, self._horizon_sorted, prediction[self._order])
 
     # -- FMI (every method C calls is an fmi_entry: errors are logged, then fmi2Fatal) ----
-    @fmi_base.fmi_entry
-    def set_real(self, vrs, values):
-        fmi_base.check_finite_reals(self, vrs, values)
-        self._decl.set("Real", vrs, values)
-
-    @fmi_base.fmi_entry
-    def get_real(self, vrs):
-        return self._decl.get("Real", vrs)
-
+    # set_/get_* and terminate: fmi_base.DeclaredSlave
     @fmi_base.fmi_entry
     def do_step(self, current_time, step_size):
         # one doStep = one frame of the sequence the LSTM was trained on
@@ -103,10 +94,6 @@ class MilPredictor(Fmi2Slave):
         self.a_pred_next = float(prediction[0])
         self._pred = self._to_grid(prediction)
         return True
-
-    @fmi_base.fmi_entry
-    def terminate(self):
-        fmi_base.release(self)
 
     @fmi_base.fmi_entry
     def _get_fmu_state(self):
