@@ -8,6 +8,8 @@ Built by ``fmus/build.py`` into ``controller.fmu``; inside the FMU this file is
 """
 from __future__ import annotations
 
+import operator
+
 import controller_core
 import mil_controller_fmi as fmi_base
 import numpy as np
@@ -17,6 +19,8 @@ from pythonfmu.default_experiment import DefaultExperiment
 N_REF = 30
 REF_STEP_S = 0.1
 REF_TIMES_S = REF_STEP_S * np.arange(1, N_REF + 1)
+REF_NAMES = tuple(f"a_ref_{k}" for k in range(1, N_REF + 1))
+_get_reference = operator.attrgetter(*REF_NAMES)  # one C call per step, not 30 getattr
 
 #: MpcParams field -> (unit, description) exposed as FMI parameters.
 PARAMETERS = {
@@ -129,7 +133,7 @@ class MilController(fmi_base.DeclaredSlave):
             self._ref_grid = grid
 
     def _reference(self) -> np.ndarray:
-        ref = np.array([getattr(self, f"a_ref_{k}") for k in range(1, N_REF + 1)])
+        ref = np.array(_get_reference(self))
         if self._ref_identity:
             return ref
         return np.interp(self._ref_grid, REF_TIMES_S, ref)
