@@ -3,8 +3,7 @@
 - ``scenarios/``: the closed-loop cut-in scenarios, from one synthetic recording with seed
   2027 (900 s, 3+3 lanes) that training never sees;
 - ``training/data/``: ``events.csv`` + ``features.csv`` (+ ``extract.json``) from recordings
-  with seed 2026, features from 100 frames before to 300 frames (12 s, the scenarios'
-  length after the cut-in) after each lane change.
+  with seed 2026.
 
 Each is exactly ``mil synth`` followed by ``mil extract`` (docs/data.md lists the commands);
 this script runs them in a temporary folder and moves the results into place.
@@ -24,11 +23,6 @@ REPO = Path(__file__).resolve().parents[1]
 
 SCENARIO_SYNTH = ["--recordings", "1", "--duration-s", "900", "--seed", "2027", "--lanes", "3"]
 TRAINING_SYNTH = ["--recordings", "12", "--duration-s", "900", "--seed", "2026", "--lanes", "3"]
-# Features window after the lane change: 300 frames (12 s at 25 Hz) covers the closed-loop
-# scenarios' 12 s after the cut-in, so training also sees the settled following that the
-# predictor meets there (with `mil extract`'s default 100 frames the LSTM was 0.544 vs
-# persistence 0.227 m/s² at 1 s after frame 201 of the scenarios; docs/training.md).
-TRAINING_WINDOW_AFTER = 300
 
 
 def _dataset(args: list[str]) -> str:
@@ -63,8 +57,7 @@ def make_training(dest: Path = REPO / "training" / "data") -> None:
     with tempfile.TemporaryDirectory() as tmp:
         data, out = Path(tmp) / "highd", Path(tmp) / "out"
         _synth(data, TRAINING_SYNTH)
-        if mil(["extract", str(data), "--out", str(out), "--no-scenarios",
-                "--window-after", str(TRAINING_WINDOW_AFTER), "--no-progress"]) != 0:
+        if mil(["extract", str(data), "--out", str(out), "--no-scenarios", "--no-progress"]) != 0:
             raise SystemExit("mil extract failed")
         dest.mkdir(parents=True, exist_ok=True)
         for name in ("events.csv", "features.csv"):
@@ -72,8 +65,6 @@ def make_training(dest: Path = REPO / "training" / "data") -> None:
         # provenance without the temporary folder's name, so reruns give the same bytes
         meta = json.loads((out / "extract.json").read_text())
         meta["highd_dir"] = _dataset(TRAINING_SYNTH)
-        if meta.get("scenario_options"):
-            meta["scenario_options"]["dataset"] = meta["highd_dir"]
         (dest / "extract.json").write_text(json.dumps(meta, indent=2) + "\n")
     print(f"training data in {dest}")
 
