@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
 import tempfile
 import time
@@ -25,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from bench_extract import timed  # same folder: run as python bench/bench_highd.py
 
 from mil import highd
 from mil.synth import SynthConfig, compute_neighbours, synthesize
@@ -66,15 +66,6 @@ def baseline_neighbours(t: pd.DataFrame, n_lanes: int) -> dict[str, np.ndarray]:
             for key, (_, vid2) in best.items():
                 out[key + "_id"][r] = vid2
     return out
-
-
-def timed(fn, repeats: int):
-    times, result = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), result
 
 
 def main(argv: list[str] | None = None) -> int:
