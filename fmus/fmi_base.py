@@ -19,6 +19,7 @@ from collections.abc import Iterable, Mapping
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Fmi2Slave
+from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real
 
@@ -361,6 +362,13 @@ class DeclaredSlave(Fmi2Slave):
     """Value access shared by the mil FMUs: every variable lives in ``self._decl``
     (:class:`Declarations`), Real inputs must be finite, and ``_inputs_changed`` tells a
     subclass that an input changed (the plant drops its cached sensor values)."""
+
+    author = "mil"
+    STEP_SIZE_S = 0.04  # the system's communication step: highD's 25 Hz
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.default_experiment = DefaultExperiment(start_time=0.0, step_size=self.STEP_SIZE_S)
 
     def _inputs_changed(self) -> None:
         pass

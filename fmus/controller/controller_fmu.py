@@ -13,7 +13,6 @@ import operator
 import controller_core
 import mil_controller_fmi as fmi_base
 import numpy as np
-from pythonfmu.default_experiment import DefaultExperiment
 
 #: Reference inputs a_ref_1..a_ref_K at t + k * REF_STEP_S (the predictor's MPC grid).
 N_REF = 30
@@ -60,13 +59,11 @@ OUTPUTS = ("a_cmd_mps2", "solver_status", "solve_time_s", "fallback")
 
 
 class MilController(fmi_base.DeclaredSlave):
-    author = "mil"
     description = ("Linear MPC adaptive cruise controller (constant time gap, ISO 15622 "
                    "limits, soft safety constraints, OSQP via CasADi, warm start)")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.default_experiment = DefaultExperiment(start_time=0.0, step_size=0.04)
         defaults = controller_core.MpcParams()
         for name in (*PARAMETERS, *INTEGER_PARAMETERS):
             setattr(self, name, getattr(defaults, name))

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import mil_plant_fmi as fmi_base
 import plant_core
-from pythonfmu.default_experiment import DefaultExperiment
 
 #: FMI parameter name -> (PlantParams field or initial state, unit, description)
 PARAMETERS = {
@@ -35,13 +34,11 @@ VEHICLE_INPUT_NAMES = tuple(f"{w}_{n}" for w in WHO for n in (*VEHICLE_INPUTS, "
 
 
 class MilPlant(fmi_base.DeclaredSlave):
-    author = "mil"
     description = ("Subject-vehicle longitudinal dynamics (first-order actuator lag, exact "
                    "discretisation) with a forward sensor for the nearest in-lane vehicle")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.default_experiment = DefaultExperiment(start_time=0.0, step_size=0.04)
         defaults = plant_core.PlantParams()
         self.x0_m, self.v0_mps, self.a0_mps2 = 0.0, 25.0, 0.0
         for name in PARAMETERS:

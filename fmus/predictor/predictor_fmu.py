@@ -14,7 +14,6 @@ from pathlib import Path
 import mil_predictor_fmi as fmi_base
 import numpy as np
 import predictor_core
-from pythonfmu.default_experiment import DefaultExperiment
 
 #: Outputs a_pred_1..a_pred_K at t + k * GRID_STEP_S (the MPC grid, docs/contracts.md).
 N_PRED = 30
@@ -33,13 +32,11 @@ INPUTS = {
 
 
 class MilPredictor(fmi_base.DeclaredSlave):
-    author = "mil"
     description = ("LSTM predictor of the subject vehicle's human-like acceleration during a "
                    "cut-in (numpy inference of the weights in resources/lstm)")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.default_experiment = DefaultExperiment(start_time=0.0, step_size=0.04)
         folder = Path(self.resources or ".") / RESOURCE_SUBDIR
         # FileNotFoundError / ValueError name the missing or bad file: instantiate fails
         # with that message (pythonfmu logs the exception).
