@@ -1,12 +1,13 @@
 """Closed-loop speed: FMU loop vs in-process cores, and sweep scaling 1 vs 2 workers.
 
-    python bench/bench_closed_loop.py [--scenario FILE] [--repeat 5] [--sweep 12]
+    python bench/bench_closed_loop.py [--scenario FILE] [--repeat 5] [--sweep 30]
 
 1. Real-time factor (simulated s per wall s) of one scenario through the FMUs (mil.master,
    fmpy) against the same loop calling the cores in-process (mil.master.run_in_process:
    the same schedule, the same code inside the FMUs, no FMI), per shipped system, medians
-   of ``--repeat`` runs side by side. Targets: FMU loop ≥ 0.7× the in-process speed and
-   ≥ 50× real time with the MPC.
+   of ``--repeat`` runs side by side, and ``mpc`` re-solving its QP at every step instead of
+   on its 0.1 s sample clock. Targets: FMU loop ≥ 0.7× the in-process speed and ≥ 50× real
+   time with the MPC.
 2. Sweep throughput (runs per wall s) of ``--sweep`` scenario runs with 1 and 2 worker
    processes (mil.runner.run_jobs, worker start-up included). Target: ≥ 1.7× with 2.
 
@@ -35,17 +36,30 @@ def build_fmus(out: Path) -> tuple[dict[str, Path], str]:
     return build_all(out, predictor_resources=resources), "trained" if trained else "untrained"
 
 
+def _systems():
+    """The shipped systems, plus ``mpc`` re-solving its QP at every 0.04 s step
+    (``sample_period_s: 0``) as the reference for the MPC's own 0.1 s sample clock."""
+    import yaml
+
+    from mil.system import SHIPPED_SYSTEMS, load_system, parse_system_text, system_path
+
+    systems = [(name, load_system(name)) for name in SHIPPED_SYSTEMS]
+    doc = yaml.safe_load(system_path("mpc").read_text())
+    doc["fmus"]["controller"]["parameters"]["sample_period_s"] = 0.0
+    systems.insert(1, ("mpc, QP every step", parse_system_text(yaml.safe_dump(doc), "mpc")))
+    return systems
+
+
 def realtime_factors(scenario_path: Path, fmus: dict[str, Path], repeat: int) -> None:
     from mil.master import CoSimulation
     from mil.scenario import load_scenario
-    from mil.system import SHIPPED_SYSTEMS, load_system
 
     sc = load_scenario(scenario_path)
     print(f"\n1. one scenario: {sc.name} ({sc.duration_s:g} s at {sc.step_size_s:g} s steps), "
           f"median of {repeat}")
-    print(f"{'system':10} {'FMU loop RTF':>13} {'in-process RTF':>15} {'FMU/in-process':>15}")
-    for name in SHIPPED_SYSTEMS:
-        binding = CoSimulation(load_system(name), fmus).bind(sc)
+    print(f"{'system':19} {'FMU loop RTF':>13} {'in-process RTF':>15} {'FMU/in-process':>15}")
+    for name, system in _systems():
+        binding = CoSimulation(system, fmus).bind(sc)
         binding.simulate()  # warm-up: extraction, library loading, solver set-up
         binding.run_in_process()
         fmu_s, core_s = [], []
@@ -60,7 +74,7 @@ def realtime_factors(scenario_path: Path, fmus: dict[str, Path], repeat: int) ->
                 raise SystemExit(f"{name}: {r.message}")
         sim_s = binding.n_steps * binding.h
         f, c = statistics.median(fmu_s), statistics.median(core_s)
-        print(f"{name:10} {sim_s / f:12.1f}x {sim_s / c:14.1f}x {c / f:14.2f}x")
+        print(f"{name:19} {sim_s / f:12.1f}x {sim_s / c:14.1f}x {c / f:14.2f}x")
 
 
 def sweep(scenarios: list[Path], fmus: dict[str, Path], runs: int, repeat: int) -> None:
@@ -99,7 +113,9 @@ def main() -> None:
     parser.add_argument("--scenario", type=Path, default=None,
                         help="scenario for part 1 (default: the first shipped one)")
     parser.add_argument("--repeat", type=int, default=5)
-    parser.add_argument("--sweep", type=int, default=12, help="runs in the sweep (part 2)")
+    parser.add_argument("--sweep", type=int, default=30,
+                        help="runs in the sweep (part 2; default: the 30 shipped scenarios, "
+                             "the main job)")
     parser.add_argument("--sweep-repeat", type=int, default=3)
     args = parser.parse_args()
     shipped = sorted((ROOT / "scenarios").glob("*.yaml"))

@@ -271,9 +271,10 @@ def mpc_over_scenarios(pattern: str, resources: Path, use_ref: bool):
             c0 = time.thread_time()
             r = ctl.step(s.gap_m, s.v_rel_mps, plant.v_mps, plant.a_mps2, s.has_target,
                          a_ref, DT)
-            cpu.append(time.thread_time() - c0)
-            solve.append(r.solve_time_s)
-            statuses.append(r.status)
+            if r.solved:  # between samples the command is only held
+                cpu.append(time.thread_time() - c0)
+                solve.append(r.solve_time_s)
+                statuses.append(r.status)
             plant.step(r.a_cmd_mps2, DT, leader, pv)
     return np.array(solve), np.array(cpu), np.array(statuses), kinds, names
 

@@ -10,8 +10,12 @@ The QP is built once, sparse and uncondensed (states, inputs and slacks are all 
 variables), and solved by OSQP through CasADi's ``conic`` interface with constant sparsity;
 per call only vectors change (initial state, bounds, linear cost), and the previous
 solution warm-starts the next one. The MPC runs on its own grid (default 0.1 s x 30 = 3 s)
-but is re-solved at every call, i.e. every communication step (0.04 s in mil), and only
-the first command is applied (receding horizon).
+and, like a discrete controller block, executes on its own sample clock: a new QP is solved
+at the first call at or after each sample instant k * sample_period_s (default 0.1 s, the
+hold its prediction model assumes, as MathWorks' MPC block at Ts 0.1 s) and the command is
+held in between; only the first command of each plan is applied (receding horizon). With
+mil's 0.04 s communication step the solves fall at 0, 0.12, 0.2, 0.32, 0.4 ... s, on
+average every 0.1 s. sample_period_s = 0 solves at every call.
 
 Cost per horizon step k = 1..N (target present):
     w_gap (gap_k - standstill - time_gap v_k)^2 + w_v_rel v_rel_k^2
@@ -19,7 +23,7 @@ Cost per horizon step k = 1..N (target present):
     + w_slack_safety s_k + w_slack_speed r_k
 without a target the spacing terms are replaced by w_speed (v_k - v_set)^2.
 Constraints: exact ZOH dynamics; a_min <= u <= a_max; |u_k - u_{k-1}| <= jerk_max ts
-(first step: jerk_max * exec_period); soft safety gap_k + s_k >= safe_standstill +
+(first step: jerk_max * the time since the last command); soft safety gap_k + s_k >= safe_standstill +
 safe_time_gap v_k and soft speed limit v_k - r_k <= v_set, s, r >= 0. The slacks carry an
 L1 ("exact") penalty, so the QP stays feasible right after a cut-in while the constraint is
 met exactly whenever it can be.
@@ -52,7 +56,9 @@ class MpcParams:
 
     ts_s: float = 0.1  # MPC grid step [s] (MathWorks' ACC example)
     horizon_steps: int = 30  # N: 30 x 0.1 s = 3 s of prediction
-    exec_period_s: float = 0.04  # how often the MPC is re-solved (mil's master step) [s]
+    # The QP is re-solved on this sample clock, the command held in between; 0: at every
+    # call. Default ts_s: the hold the prediction model assumes.
+    sample_period_s: float = 0.1  # [s]
     time_gap_s: float = 1.4  # desired time gap [s] (MathWorks' ACC example)
     standstill_m: float = 10.0  # desired gap at standstill [m] (MathWorks' default spacing)
     safe_time_gap_s: float = 0.8  # soft safety constraint: ISO 15622 minimum time gap [s]
@@ -89,10 +95,10 @@ class MpcParams:
                 problems.append(f"{f.name}={value!r} is not finite")
         if problems:
             raise ValueError("invalid MPC parameters: " + "; ".join(problems))
-        positive = ("ts_s", "exec_period_s", "tau_s", "jerk_max_mps3", "eps_abs", "eps_rel")
+        positive = ("ts_s", "tau_s", "jerk_max_mps3", "eps_abs", "eps_rel")
         problems += [f"{n}={getattr(self, n)!r} must be > 0" for n in positive
                      if getattr(self, n) <= 0]
-        non_negative = ("time_gap_s", "standstill_m", "safe_time_gap_s", "safe_standstill_m",
+        non_negative = ("sample_period_s", "time_gap_s", "standstill_m", "safe_time_gap_s", "safe_standstill_m",
                         "max_spacing_error_m",
                         "v_set_mps", "w_gap", "w_v_rel", "w_speed", "w_accel", "w_jerk",
                         "w_ref", "w_slack_safety", "w_slack_speed")
@@ -112,9 +118,10 @@ class MpcParams:
 @dataclass
 class MpcResult:
     a_cmd_mps2: float  # command to apply now [m/s^2]
-    status: int  # STATUS_SOLVED / STATUS_INACCURATE / STATUS_FAILED
-    solve_time_s: float  # wall time of the QP solve [s]
+    status: int  # STATUS_SOLVED / STATUS_INACCURATE / STATUS_FAILED (of the plan in use)
+    solve_time_s: float  # wall time of this call's QP solve, 0 when the command was held [s]
     fallback: bool  # True: the solver failed and maximum braking was commanded
+    solved: bool = True  # False: between samples, the last command held
 
 
 def discretize(tau_s: float, ts_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -278,9 +285,11 @@ class MpcController:
         self._build()
         if state["z"].shape == (self.nz,):
             self.set_state(state)
-        else:
+        else:  # new horizon: no warm start, the command and the sample clock kept
+            clock, u_prev = state["clock"], state["u_prev"]
             self.reset()
-            self._u_prev = float(state["u_prev"])
+            state = self.get_state()
+            self.set_state({**state, "clock": clock, "u_prev": u_prev})
         for use_ref in prepared:
             self.prepare(use_ref)
 
@@ -377,6 +386,12 @@ class MpcController:
         self._lam_x = np.zeros(self.nz)
         self._u_prev = 0.0
         self._have_guess = False
+        self._started = False  # a command exists (a first solve happened)
+        self._clock_s = 0.0  # time of this call on the sample clock
+        self._next_sample_s = 0.0  # next sample instant: solve at the first call at/after it
+        self._since_solve_s = 0.0
+        self._last_status = STATUS_SOLVED
+        self._last_fallback = False
 
     def get_state(self) -> dict[str, np.ndarray]:
         """Copy of everything :meth:`step` depends on besides its arguments."""
@@ -386,6 +401,9 @@ class MpcController:
             "lam_x": self._lam_x.copy(),
             "u_prev": np.array(self._u_prev),
             "have_guess": np.array(self._have_guess),
+            "clock": np.array([self._started, self._clock_s, self._next_sample_s,
+                               self._since_solve_s, self._last_status, self._last_fallback],
+                              dtype=float),
         }
 
     def set_state(self, state: dict[str, np.ndarray]) -> None:
@@ -397,6 +415,11 @@ class MpcController:
         self._lam_x = np.asarray(state["lam_x"], dtype=float).copy()
         self._u_prev = float(state["u_prev"])
         self._have_guess = bool(state["have_guess"])
+        started, clock, next_sample, since, status, fallback = np.asarray(state["clock"],
+                                                                          dtype=float)
+        self._started = bool(started)
+        self._clock_s, self._next_sample_s, self._since_solve_s = clock, next_sample, since
+        self._last_status, self._last_fallback = int(status), bool(fallback)
 
     @property
     def last_command_mps2(self) -> float:
@@ -413,19 +436,21 @@ class MpcController:
         a_ref: np.ndarray | None = None,
         dt_s: float | None = None,
     ) -> MpcResult:
-        """Solve the QP for the measured state and return the command to apply now.
+        """The command to apply now: a new QP solved for the measured state at a sample
+        instant (see the module docstring), else the last command held.
 
         ``a_ref``: reference accelerations at t + k ts, k = 1..N (e.g. the predictor's
         human-like acceleration), tracked with weight ``w_ref``; ``None``: no reference.
-        ``dt_s``: time since the previous command (default ``exec_period_s``), bounds the
-        first command's change by the jerk limit.
+        ``dt_s``: time since the previous call (default: one sample period, i.e. solve);
+        the time since the last solve bounds the first command's change by the jerk limit.
         """
         p = self.params
         measured = {"gap_m": gap_m, "v_rel_mps": v_rel_mps, "v_mps": v_mps, "a_mps2": a_mps2}
         bad = [f"{k}={v!r}" for k, v in measured.items() if not math.isfinite(v)]
         if bad:
             raise ValueError("MPC input not finite: " + ", ".join(bad))
-        dt = p.exec_period_s if dt_s is None else float(dt_s)
+        period = p.sample_period_s if p.sample_period_s > 0 else p.ts_s
+        dt = period if dt_s is None else float(dt_s)
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"MPC dt_s={dt_s!r} must be a positive number")
         use_ref = a_ref is not None
@@ -436,6 +461,19 @@ class MpcController:
             if not np.all(np.isfinite(a_ref)):
                 raise ValueError("a_ref contains values that are not finite")
 
+        if self._started:
+            self._clock_s += dt
+            self._since_solve_s += dt
+            # tolerance: the clock is a sum of floating-point steps
+            if p.sample_period_s > 0 and self._clock_s < self._next_sample_s - 1e-9 * period:
+                return MpcResult(self._u_prev, self._last_status, 0.0, self._last_fallback,
+                                 solved=False)
+            dt = self._since_solve_s
+        self._started = True
+        self._since_solve_s = 0.0
+        if p.sample_period_s > 0:  # the first sample instant after this call
+            self._next_sample_s = p.sample_period_s * (
+                math.floor(self._clock_s / p.sample_period_s + 1e-9) + 1)
         if has_target:
             gap_m = min(gap_m, p.standstill_m + p.time_gap_s * max(v_mps, 0.0)
                         + p.max_spacing_error_m)
@@ -483,11 +521,13 @@ class MpcController:
             self._z = np.zeros(self.nz)
             self._lam_a = np.zeros(self.n_con)
             self._lam_x = np.zeros(self.nz)
+            self._last_status, self._last_fallback = STATUS_FAILED, True
             return MpcResult(p.a_min_mps2, STATUS_FAILED, solve_time_s, True)
         u0 = float(min(max(z[self._iu], lo), hi))
         self._z, self._lam_x, self._lam_a = z, lam_x, lam_a
         self._u_prev = u0
         self._have_guess = True
+        self._last_status, self._last_fallback = status, False
         return MpcResult(u0, status, solve_time_s, False)
 
     def _classify(self, z, lam_x, lam_a, h_coo, g, lbx, ubx, lba, uba) -> int:

@@ -24,6 +24,8 @@ _get_reference = operator.attrgetter(*REF_NAMES)  # one C call per step, not 30 
 #: MpcParams field -> (unit, description) exposed as FMI parameters.
 PARAMETERS = {
     "ts_s": ("s", "MPC prediction step"),
+    "sample_period_s": ("s", "the QP is re-solved at the first doStep at or after each multiple "
+                        "of this, the command held in between (0: at every doStep)"),
     "time_gap_s": ("s", "desired time gap of the constant-time-gap spacing"),
     "standstill_m": ("m", "desired gap at standstill"),
     "safe_time_gap_s": ("s", "time gap of the soft safety constraint (ISO 15622 minimum)"),
@@ -95,7 +97,8 @@ class MilController(fmi_base.DeclaredSlave):
                       "m/s2")
         d.integer_output("solver_status", "0 solved, 1 solved inaccurately (used), "
                          "2 failed (fallback)")
-        d.real_output("solve_time_s", "wall time of the last QP solve", "s")
+        d.real_output("solve_time_s", "wall time of this step's QP solve, 0 when the "
+                      "command was held between samples", "s")
         d.boolean_output("fallback", "the solver failed and maximum braking was commanded")
 
         self._core: controller_core.MpcController | None = None

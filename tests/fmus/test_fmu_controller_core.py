@@ -30,6 +30,18 @@ def _closed_loop(ctl, plant, pv, steps, cut_in_step=0, a_ref=None):
     return rows
 
 
+def _max_command_rate(cmds, start=None) -> float:
+    """Largest |change of command| / time since the command last changed [m/s^3]: the MPC
+    holds its command between samples, so changes come in steps of one sample period."""
+    u = list(cmds) if start is None else [start, *cmds]
+    rate, last = 0.0, 0
+    for i in range(1, len(u)):
+        if u[i] != u[i - 1]:
+            rate = max(rate, abs(u[i] - u[i - 1]) / ((i - last) * DT))
+            last = i
+    return rate
+
+
 def test_prediction_model_matches_the_plant():
     ad, bd = discretize(0.5, 0.1)
     x0 = np.array([30.0, -2.0, 25.0, 0.7])
@@ -50,7 +62,7 @@ def test_tracks_set_speed_without_target_within_limits():
     cmds = [r.a_cmd_mps2 for _, r, _ in _closed_loop(ctl, plant, (1e4, 30.0, 4.0), 500, 10**9)]
     assert plant.v_mps == pytest.approx(30.0, abs=0.3)
     assert max(cmds) <= p.a_max_mps2 + 1e-12
-    assert np.max(np.abs(np.diff(cmds))) <= p.jerk_max_mps3 * DT + 1e-9
+    assert _max_command_rate(cmds) <= p.jerk_max_mps3 + 1e-6
 
 
 def test_cut_in_stays_feasible_and_respects_iso_limits():
@@ -64,8 +76,7 @@ def test_cut_in_stays_feasible_and_respects_iso_limits():
     cmds = np.array([r.a_cmd_mps2 for _, r, _ in rows])
     assert cmds.min() >= p.a_min_mps2 - 1e-12
     assert cmds.min() < -2.0  # it does brake
-    assert np.max(np.abs(np.diff(np.concatenate([[0.0], cmds])))) <= \
-        p.jerk_max_mps3 * DT + 1e-9
+    assert _max_command_rate(cmds, start=0.0) <= p.jerk_max_mps3 + 1e-6
     assert not plant.collided
     final_gap = rows[-1][0].gap_m
     assert final_gap >= p.safe_standstill_m + p.safe_time_gap_s * plant.v_mps - 0.5
@@ -106,6 +117,30 @@ def test_state_round_trip_reproduces_the_solution():
     again = [ctl.step(25.0 - k, -2.0, 28.0, -0.6, True) for k in range(3)]
     assert [r.a_cmd_mps2 for r in first] == [r.a_cmd_mps2 for r in again]
     assert [r.status for r in first] == [r.status for r in again]
+
+
+def test_solves_on_its_sample_clock_and_holds_in_between():
+    ctl = MpcController()  # sample period 0.1 s, called every 0.04 s
+    results = [ctl.step(40.0 - k, -1.0, 25.0, 0.0, True, None, DT) for k in range(11)]
+    solved = [k for k, r in enumerate(results) if r.solved]
+    assert solved == [0, 3, 5, 8, 10]  # t = 0, 0.12, 0.2, 0.32, 0.4 s: first call at/after k * 0.1 s
+    for k, r in enumerate(results):
+        held = results[max(i for i in solved if i <= k)]
+        assert r.a_cmd_mps2 == held.a_cmd_mps2 and r.status == held.status
+        assert (r.solve_time_s > 0) == r.solved
+    every_call = MpcController(MpcParams(sample_period_s=0.0))
+    assert all(every_call.step(40.0, -1.0, 25.0, 0.0, True, None, DT).solved for _ in range(5))
+
+
+def test_state_round_trip_restores_the_sample_clock():
+    ctl = MpcController()
+    for k in range(4):  # saved between two samples
+        ctl.step(30.0 - k, -2.0, 28.0, -0.5, True, None, DT)
+    saved = ctl.get_state()
+    first = [ctl.step(25.0 - k, -2.0, 28.0, -0.6, True, None, DT) for k in range(6)]
+    ctl.set_state(saved)
+    again = [ctl.step(25.0 - k, -2.0, 28.0, -0.6, True, None, DT) for k in range(6)]
+    assert [(r.a_cmd_mps2, r.solved) for r in first] == [(r.a_cmd_mps2, r.solved) for r in again]
 
 
 def test_solver_failure_falls_back_to_maximum_braking():
@@ -159,6 +194,6 @@ def test_update_changes_settings_and_keeps_the_command_continuous():
     cmds += [r.a_cmd_mps2 for _, r, _ in rows]
     assert ctl.params.v_set_mps == 25.0
     assert plant.v_mps == pytest.approx(25.0, abs=0.3)
-    assert np.max(np.abs(np.diff(cmds))) <= p.jerk_max_mps3 * DT + 1e-9
+    assert _max_command_rate(cmds) <= p.jerk_max_mps3 + 1e-6
     with pytest.raises(ValueError, match="time_gap_s"):
         ctl.update(time_gap_s=-1.0)

@@ -96,7 +96,7 @@ def test_controller_fmu_equals_core(fmu_paths, use_ref):
             got = fmu.get("a_cmd_mps2", "solver_status", "fallback", "solve_time_s")
             assert _close(got["a_cmd_mps2"], r.a_cmd_mps2), k
             assert got["solver_status"] == r.status and bool(got["fallback"]) == r.fallback
-            assert got["solve_time_s"] > 0  # measured, so not compared
+            assert (got["solve_time_s"] > 0) == r.solved  # measured, so not compared
     finally:
         fmu.close()
 
