@@ -26,6 +26,7 @@ import math
 import numpy as np
 import torch
 
+from fmus.predictor.predictor_core import SAMPLE_TIME_S
 from training.dataset import EventSequence
 
 IDM_INIT = {"v0_mps": 33.0, "time_gap_s": 1.2, "s0_m": 2.0, "a_max_mps2": 1.5,
@@ -139,7 +140,7 @@ def mpc_predict(seqs: list[EventSequence], horizon_s: list[float], progress: boo
                 ) -> list[np.ndarray]:
     from fmus.controller.controller_core import MpcController, MpcParams
 
-    params = MpcParams()
+    params = MpcParams(sample_period_s=0.0)  # a plan at every frame, not on a 0.1 s clock
     tau_s = float(params.tau_s)
     ctrl = MpcController(params)
     h = np.asarray(horizon_s)
@@ -164,7 +165,7 @@ def mpc_predict(seqs: list[EventSequence], horizon_s: list[float], progress: boo
             res = ctrl.step(gap_m=float(r["d_m"][t]),
                             v_rel_mps=float(r["v_pv_mps"][t] - r["v_sv_mps"][t]),
                             v_mps=float(r["v_sv_mps"][t]), a_mps2=a_t, has_target=True,
-                            a_ref=None)
+                            a_ref=None, dt_s=SAMPLE_TIME_S)
             if res.fallback:  # no plan: hold the (fallback) command through the lag
                 a_cmd = float(res.a_cmd_mps2)
                 pred[t] = a_cmd + (a_t - a_cmd) * lag
