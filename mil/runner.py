@@ -324,10 +324,12 @@ def _worker_init() -> None:
 
     os.setpgrp()  # the terminal's Ctrl-C goes to the foreground group, not to us
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    # One process per core: BLAS thread pools inside each worker would only oversubscribe
-    # the cores (set before numpy is imported here, unless the user chose otherwise).
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")
+    import mil._worker_env  # noqa: F401 - for spawn; forkserver workers have it preloaded
+
+
+#: What the forkserver imports once, before it forks workers: each worker then starts
+#: without importing numpy, fmpy and CasADi itself (~0.15 s of its start-up).
+WORKER_PRELOAD = ("mil._worker_env", "mil.runner", "mil.master", "mil.criteria", "casadi")
 
 
 def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],
@@ -347,6 +349,8 @@ def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],
     # parent inherited) and cheaper than spawn.
     methods = mp.get_all_start_methods()
     ctx = mp.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if ctx.get_start_method() == "forkserver":
+        ctx.set_forkserver_preload(list(WORKER_PRELOAD))  # no effect once it runs
     pending, isolate = list(jobs), False
     while pending:
         pool = ProcessPoolExecutor(max_workers=1 if isolate else min(workers, len(pending)),
