@@ -405,6 +405,14 @@ def _provenance_html(info: RunInfo) -> str:
             f"<table><tr><th>FMU</th><th>sha256</th><th>path</th></tr>{fmus}</table></section>")
 
 
+#: One colour per role in every plot (the palette of report.js): the simulated SV blue, the
+#: recorded human purple and dashed, the command red, the prediction green, the PV orange.
+SERIES_COLORS = {"v_mps": "#0969da", "a_mps2": "#0969da", "gap_m": "#0969da",
+                 "v_human_mps": "#8250df", "a_human_mps2": "#8250df", "a_cmd_mps2": "#cf222e",
+                 "a_pred_mps2": "#1a7f37", "pv_v_mps": "#bc4c00", "pv_d_m": "#bc4c00",
+                 "leader_v_mps": "#57606a"}
+
+
 def _plot_group(gid: str, r: dict) -> dict:
     s = r["series"]
     t = s.get("t_s", [])
@@ -415,7 +423,8 @@ def _plot_group(gid: str, r: dict) -> dict:
         out = []
         for key, label, dash in specs:
             if key in s and any(v is not None for v in s[key]):
-                out.append({"name": label, "y": s[key], "dash": dash})
+                out.append({"name": label, "y": s[key], "dash": dash,
+                            **({"color": SERIES_COLORS[key]} if key in SERIES_COLORS else {})})
         return out
 
     thr = {v["name"]: v["threshold"] for v in r["verdicts"]}
@@ -433,9 +442,9 @@ def _plot_group(gid: str, r: dict) -> dict:
          "series": series(("v_mps", "SV (simulated)", ""), ("v_human_mps", "SV (human)", "5 3"),
                           ("pv_v_mps", "PV", ""), ("leader_v_mps", "leader", "2 2"))},
         {"title": "Accelerations", "unit": "m/s²", "t": t, "markers": markers,
-         "series": series(("a_mps2", "SV (simulated)", ""), ("a_cmd_mps2", "commanded", "5 3"),
+         "series": series(("a_mps2", "SV (simulated)", ""), ("a_cmd_mps2", "commanded", ""),
                           ("a_pred_mps2", "predicted (LSTM)", "2 2"),
-                          ("a_human_mps2", "human (recorded)", ""))},
+                          ("a_human_mps2", "human (recorded)", "5 3"))},
         {"title": "Time to collision", "unit": "s", "t": t, "markers": markers,
          "clip": [0, 20], "series": series(("ttc_s", "TTC", "")),
          "hlines": hl("min_ttc_s", "min TTC")},
@@ -466,7 +475,7 @@ def _comparison_group(gid: str, results: list[dict]) -> dict:
                   for r in ran if key in r["series"]]
         if human and human in ran[0]["series"]:
             series.append({"name": "human (recorded)", "y": pad(ran[0]["series"][human]),
-                           "dash": "5 3"})
+                           "dash": "5 3", "color": SERIES_COLORS[human]})
         if series:
             plot = {"title": title, "unit": unit, "t": t, "markers": markers, "series": series}
             if key == "ttc_s":
