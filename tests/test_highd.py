@@ -232,6 +232,15 @@ def _edit_csv(path: Path, fn) -> None:
     df.to_csv(path, index=False)
 
 
+def _set_cells(path: Path, *edits) -> None:
+    """Overwrite cells of a CSV file: each edit is (row or rows, column, text)."""
+    def edit(d):
+        for rows, column, text in edits:
+            d.loc[rows, column] = text
+        return d
+    _edit_csv(path, edit)
+
+
 def test_missing_file(bad):
     folder, files = bad
     files["tracksMeta"].unlink()
@@ -249,10 +258,7 @@ def test_missing_column(bad):
 def test_unparseable_value_names_column_and_line(bad):
     folder, files = bad
 
-    def f(d):
-        d.loc[41, "y"] = "abc"
-        return d
-    _edit_csv(files["tracks"], f)
+    _set_cells(files["tracks"], (41, "y", "abc"))
     msg = _problems(folder)
     assert "01_tracks.csv: y (line 43): not a number (e.g. 'abc')" in msg
 
@@ -260,10 +266,7 @@ def test_unparseable_value_names_column_and_line(bad):
 def test_nan_value(bad):
     folder, files = bad
 
-    def f(d):
-        d.loc[[9, 10], "dhw"] = ""
-        return d
-    _edit_csv(files["tracks"], f)
+    _set_cells(files["tracks"], ([9, 10], "dhw", ""))
     msg = _problems(folder)
     assert "01_tracks.csv: dhw (lines 11, 12): missing value" in msg
 
@@ -271,10 +274,7 @@ def test_nan_value(bad):
 def test_non_integer_id(bad):
     folder, files = bad
 
-    def f(d):
-        d.loc[5, "precedingId"] = "2.5"
-        return d
-    _edit_csv(files["tracks"], f)
+    _set_cells(files["tracks"], (5, "precedingId", "2.5"))
     msg = _problems(folder)
     assert "01_tracks.csv: precedingId (line 7): not an integer" in msg
 
@@ -308,10 +308,7 @@ def test_duplicate_id_frame(bad):
 def test_unknown_neighbour_id(bad):
     folder, files = bad
 
-    def f(d):
-        d.loc[[3, 4], "leftFollowingId"] = "9999"
-        return d
-    _edit_csv(files["tracks"], f)
+    _set_cells(files["tracks"], ([3, 4], "leftFollowingId", "9999"))
     msg = _problems(folder)
     assert "01_tracks.csv: leftFollowingId (lines 5, 6): unknown vehicle id 9999" in msg
 
@@ -319,12 +316,10 @@ def test_unknown_neighbour_id(bad):
 def test_tracks_meta_inconsistent_and_bad_values(bad):
     folder, files = bad
 
-    def f(d):
-        d.loc[2, "numFrames"] = "5"
-        d.loc[3, "drivingDirection"] = "3"
-        d.loc[4, "class"] = "Bus"
-        return d
-    _edit_csv(files["tracksMeta"], f)
+    _set_cells(files["tracksMeta"],
+               (2, "numFrames", "5"),
+               (3, "drivingDirection", "3"),
+               (4, "class", "Bus"))
     msg = _problems(folder)
     assert "01_tracksMeta.csv: class (line 6): unknown class 'Bus'" in msg
     assert "01_tracksMeta.csv: drivingDirection (line 5): not a driving direction" in msg
@@ -334,12 +329,10 @@ def test_tracks_meta_inconsistent_and_bad_values(bad):
 def test_bad_recording_meta(bad):
     folder, files = bad
 
-    def f(d):
-        d.loc[0, "frameRate"] = "0"
-        d.loc[0, "upperLaneMarkings"] = "8.5;abc;16.3"
-        d.loc[0, "lowerLaneMarkings"] = "30.1;25.0"
-        return d
-    _edit_csv(files["recordingMeta"], f)
+    _set_cells(files["recordingMeta"],
+               (0, "frameRate", "0"),
+               (0, "upperLaneMarkings", "8.5;abc;16.3"),
+               (0, "lowerLaneMarkings", "30.1;25.0"))
     msg = _problems(folder)
     assert "01_recordingMeta.csv: frameRate: 0.0 is not positive" in msg
     assert "01_recordingMeta.csv: upperLaneMarkings: malformed lane markings '8.5;abc;16.3'" in msg
@@ -349,10 +342,7 @@ def test_bad_recording_meta(bad):
 def test_lane_id_outside_markings(bad):
     folder, files = bad
 
-    def f(d):
-        d.loc[7, "laneId"] = "12"
-        return d
-    _edit_csv(files["tracks"], f)
+    _set_cells(files["tracks"], (7, "laneId", "12"))
     msg = _problems(folder)
     assert "01_tracks.csv: laneId (line 9): outside the lane markings (expected 1..9" in msg
 
@@ -362,10 +352,7 @@ def test_every_problem_of_every_file_at_once(bad):
     _edit_csv(files["tracks"], lambda d: d.drop(columns=["laneId"]))
     _edit_csv(files["tracksMeta"], lambda d: d.drop(columns=["numLaneChanges"]))
 
-    def f(d):
-        d.loc[0, "frameRate"] = "-25"
-        return d
-    _edit_csv(files["recordingMeta"], f)
+    _set_cells(files["recordingMeta"], (0, "frameRate", "-25"))
     with pytest.raises(ValidationError) as info:
         highd.read_recording(folder, 1)
     fields = {(Path(p.file).name, p.field) for p in info.value.problems}
