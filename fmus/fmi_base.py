@@ -403,3 +403,18 @@ class DeclaredSlave(Fmi2Slave):
     @fmi_entry
     def terminate(self):
         release(self)
+
+    # FMU state: a subclass's _get_fmu_state returns a dict with "vars" (its variables'
+    # values); its _set_fmu_state starts with _restore_vars, then restores its core.
+    def _restore_vars(self, state) -> None:
+        check_state(state)
+        for name, value in state["vars"].items():
+            setattr(self, name, value)
+
+    @staticmethod
+    def _fmu_state_to_bytes(state) -> bytes:
+        return encode_state(state)
+
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes):
+        return decode_state(state)

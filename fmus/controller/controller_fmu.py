@@ -186,18 +186,8 @@ class MilController(fmi_base.DeclaredSlave):
 
     @fmi_base.fmi_entry
     def _set_fmu_state(self, state):
-        fmi_base.check_state(state)
-        for name, value in state["vars"].items():
-            setattr(self, name, value)
+        self._restore_vars(state)
         self._initialized = False
         self._ensure_core()
         self._core.set_state(state["core"])
         self._initialized = bool(state["initialized"])
-
-    @staticmethod
-    def _fmu_state_to_bytes(state) -> bytes:
-        return fmi_base.encode_state(state)
-
-    @staticmethod
-    def _fmu_state_from_bytes(state: bytes):
-        return fmi_base.decode_state(state)

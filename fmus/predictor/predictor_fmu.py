@@ -99,17 +99,7 @@ class MilPredictor(fmi_base.DeclaredSlave):
 
     @fmi_base.fmi_entry
     def _set_fmu_state(self, state):
-        fmi_base.check_state(state)
-        for name, value in state["vars"].items():
-            setattr(self, name, value)
+        self._restore_vars(state)
         self._core.set_state(state["core"])
         self.a_pred_next = float(state["a_pred_next"])
         self._pred = np.array(state["pred"], dtype=float)
-
-    @staticmethod
-    def _fmu_state_to_bytes(state) -> bytes:
-        return fmi_base.encode_state(state)
-
-    @staticmethod
-    def _fmu_state_from_bytes(state: bytes):
-        return fmi_base.decode_state(state)
