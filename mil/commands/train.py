@@ -6,27 +6,22 @@ import argparse
 HELP = "train the LSTM (or ANN) predictor on the extraction output and export numpy weights"
 
 
-def add_arguments(parser) -> None:
+def add_training_arguments(parser) -> None:
+    """The data and training options `mil train` and `mil evaluate` share."""
     parser.add_argument("--data", default="training/data",
                         help="folder with events.csv + features.csv (default: %(default)s)")
-    parser.add_argument("--out", default="reports/training/train",
-                        help="output folder for checkpoint and history (default: %(default)s)")
-    parser.add_argument("--model", default="lstm", choices=("lstm", "ann"))
     parser.add_argument("--features", default="relative",
                         help="feature set: 'relative' (default), 'study', or comma-separated names")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--split", default="event", choices=("event", "recording"))
     parser.add_argument("--lr", type=float, default=1e-4, help="Adam learning rate (the study's)")
     parser.add_argument("--batch-size", type=int, default=16)
     parser.add_argument("--max-epochs", type=int, default=300)
     parser.add_argument("--patience", type=int, default=5,
                         help="early stopping: epochs without validation improvement")
-    parser.add_argument("--max-minutes", type=float, default=None, help="wall-clock cap")
-    parser.add_argument("--split", default="event", choices=("event", "recording"))
+    parser.add_argument("--max-minutes", type=float, default=None,
+                        help="wall-clock cap per training run")
     parser.add_argument("--device", default="auto", choices=("auto", "cpu", "cuda"))
     parser.add_argument("--threads", type=int, default=2, help="torch CPU threads")
-    parser.add_argument("--export", default=None, metavar="DIR",
-                        help="also write weights.npz + meta.json here (LSTM only), e.g. "
-                             "fmus/predictor/resources")
     parser.add_argument("--residual", action=argparse.BooleanOptionalAction, default=True,
                         help="predict the change from the current acceleration "
                              "(default: %(default)s)")
@@ -34,6 +29,30 @@ def add_arguments(parser) -> None:
                         help="max random start offset of training sequences (default: a "
                              "third of the shortest; 0 lets the LSTM learn the window clock)")
     parser.add_argument("--no-progress", action="store_true")
+
+
+def train_config(args, **fields):
+    """The TrainConfig the options of :func:`add_training_arguments` ask for."""
+    from mil.errors import InputError
+    from training.train import TrainConfig
+
+    if args.batch_size < 1 or args.max_epochs < 1 or args.patience < 1:
+        raise InputError("--batch-size, --max-epochs and --patience must be ≥ 1")
+    return TrainConfig(lr=args.lr, batch_size=args.batch_size, max_epochs=args.max_epochs,
+                       patience=args.patience, device=args.device, threads=args.threads,
+                       max_minutes=args.max_minutes, residual=args.residual,
+                       crop_frames=args.crop_frames, **fields)
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--out", default="reports/training/train",
+                        help="output folder for checkpoint and history (default: %(default)s)")
+    parser.add_argument("--model", default="lstm", choices=("lstm", "ann"))
+    parser.add_argument("--seed", type=int, default=0)
+    add_training_arguments(parser)
+    parser.add_argument("--export", default=None, metavar="DIR",
+                        help="also write weights.npz + meta.json here (LSTM only), e.g. "
+                             "fmus/predictor/resources")
 
 
 def run(args) -> int:
@@ -46,18 +65,11 @@ def run(args) -> int:
     from training.dataset import load_dataset, split_events
     from training.evaluate import score
     from training.export import export_lstm
-    from training.train import TrainConfig, predict, save_checkpoint, train_model
+    from training.train import predict, save_checkpoint, train_model
 
-    if args.batch_size < 1 or args.max_epochs < 1 or args.patience < 1:
-        from mil.errors import InputError
-
-        raise InputError("--batch-size, --max-epochs and --patience must be ≥ 1")
+    cfg = train_config(args, model=args.model, seed=args.seed)
     ds = load_dataset(args.data, args.features)
     split = split_events(ds, by=args.split)
-    cfg = TrainConfig(model=args.model, lr=args.lr, batch_size=args.batch_size,
-                      max_epochs=args.max_epochs, patience=args.patience, seed=args.seed,
-                      device=args.device, threads=args.threads, max_minutes=args.max_minutes,
-                      residual=args.residual, crop_frames=args.crop_frames)
     res = train_model(ds, split, cfg, progress=not args.no_progress)
     # Held-out test metrics go into the checkpoint (and meta.json) for the record.
     test = ds.subset(split.test)
