@@ -482,6 +482,15 @@ def _validate_recording_meta(df: pd.DataFrame | None, path: Path, rid: int,
     return meta
 
 
+def _check_sizes(df: pd.DataFrame, name: str, problems: list[Problem]) -> None:
+    """Vehicle sizes (both files carry them) must be positive."""
+    bad = (df["width"].to_numpy() <= 0) | (df["height"].to_numpy() <= 0)
+    if bad.any():
+        problems.append(Problem(name, "width/height", "vehicle size not positive",
+                                "length (width) and width (height) > 0 m",
+                                _line_list(np.flatnonzero(bad))))
+
+
 def _validate_tracks_meta(df: pd.DataFrame | None, path: Path,
                           problems: list[Problem]) -> pd.DataFrame | None:
     if df is None:
@@ -507,11 +516,7 @@ def _validate_tracks_meta(df: pd.DataFrame | None, path: Path,
     if dup.any():
         problems.append(Problem(name, "id", "duplicate vehicle id", "one row per vehicle",
                                 _line_list(np.flatnonzero(dup))))
-    bad = (df["width"].to_numpy() <= 0) | (df["height"].to_numpy() <= 0)
-    if bad.any():
-        problems.append(Problem(name, "width/height", "vehicle size not positive",
-                                "length (width) and width (height) > 0 m",
-                                _line_list(np.flatnonzero(bad))))
+    _check_sizes(df, name, problems)
     return df
 
 
@@ -547,11 +552,7 @@ def _validate_tracks(df: pd.DataFrame | None, path: Path,
                                 f"from frame {int(frame[first])} to {int(frame[first + 1])})",
                                 "consecutive frames per vehicle",
                                 _line_list(np.sort(rows[1:][gap]))))
-    bad = (df["width"].to_numpy() <= 0) | (df["height"].to_numpy() <= 0)
-    if bad.any():
-        problems.append(Problem(name, "width/height", "vehicle size not positive",
-                                "length (width) and width (height) > 0 m",
-                                _line_list(np.flatnonzero(bad))))
+    _check_sizes(df, name, problems)
     # Neighbours must be vehicles present in the same frame (highD semantics).
     frames_raw = df["frame"].to_numpy()
     present = _presence_test(ids, frame, contiguous=not (dup.any() or gap.any()))
