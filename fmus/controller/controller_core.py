@@ -23,8 +23,8 @@ Cost per horizon step k = 1..N (target present):
     + w_slack_safety s_k + w_slack_speed r_k
 without a target the spacing terms are replaced by w_speed (v_k - v_set)^2.
 Constraints: exact ZOH dynamics; a_min <= u <= a_max; |u_k - u_{k-1}| <= jerk_max ts
-(first step: jerk_max * the time since the last command); soft safety gap_k + s_k >= safe_standstill +
-safe_time_gap v_k and soft speed limit v_k - r_k <= v_set, s, r >= 0. The slacks carry an
+(first step: jerk_max * the time since the last command); soft safety gap_k + s_k >=
+safe_standstill + safe_time_gap v_k and soft speed limit v_k - r_k <= v_set, s, r >= 0. The slacks carry an
 L1 ("exact") penalty, so the QP stays feasible right after a cut-in while the constraint is
 met exactly whenever it can be.
 
@@ -98,8 +98,8 @@ class MpcParams:
         positive = ("ts_s", "tau_s", "jerk_max_mps3", "eps_abs", "eps_rel")
         problems += [f"{n}={getattr(self, n)!r} must be > 0" for n in positive
                      if getattr(self, n) <= 0]
-        non_negative = ("sample_period_s", "time_gap_s", "standstill_m", "safe_time_gap_s", "safe_standstill_m",
-                        "max_spacing_error_m",
+        non_negative = ("sample_period_s", "time_gap_s", "standstill_m", "safe_time_gap_s",
+                        "safe_standstill_m", "max_spacing_error_m",
                         "v_set_mps", "w_gap", "w_v_rel", "w_speed", "w_accel", "w_jerk",
                         "w_ref", "w_slack_safety", "w_slack_speed")
         problems += [f"{n}={getattr(self, n)!r} must be >= 0" for n in non_negative
@@ -286,10 +286,9 @@ class MpcController:
         if state["z"].shape == (self.nz,):
             self.set_state(state)
         else:  # new horizon: no warm start, the command and the sample clock kept
-            clock, u_prev = state["clock"], state["u_prev"]
+            kept = {"clock": state["clock"], "u_prev": state["u_prev"]}
             self.reset()
-            state = self.get_state()
-            self.set_state({**state, "clock": clock, "u_prev": u_prev})
+            self.set_state({**self.get_state(), **kept})
         for use_ref in prepared:
             self.prepare(use_ref)
 
@@ -385,11 +384,10 @@ class MpcController:
         self._lam_a = np.zeros(self.n_con)
         self._lam_x = np.zeros(self.nz)
         self._u_prev = 0.0
-        self._have_guess = False
         self._started = False  # a command exists (a first solve happened)
         self._clock_s = 0.0  # time of this call on the sample clock
         self._next_sample_s = 0.0  # next sample instant: solve at the first call at/after it
-        self._since_solve_s = 0.0
+        self._solved_at_s = 0.0  # clock time of the last solve
         self._last_status = STATUS_SOLVED
         self._last_fallback = False
 
@@ -400,9 +398,8 @@ class MpcController:
             "lam_a": self._lam_a.copy(),
             "lam_x": self._lam_x.copy(),
             "u_prev": np.array(self._u_prev),
-            "have_guess": np.array(self._have_guess),
             "clock": np.array([self._started, self._clock_s, self._next_sample_s,
-                               self._since_solve_s, self._last_status, self._last_fallback],
+                               self._solved_at_s, self._last_status, self._last_fallback],
                               dtype=float),
         }
 
@@ -414,11 +411,10 @@ class MpcController:
         self._lam_a = np.asarray(state["lam_a"], dtype=float).copy()
         self._lam_x = np.asarray(state["lam_x"], dtype=float).copy()
         self._u_prev = float(state["u_prev"])
-        self._have_guess = bool(state["have_guess"])
-        started, clock, next_sample, since, status, fallback = np.asarray(state["clock"],
-                                                                          dtype=float)
+        started, clock, next_sample, solved_at, status, fallback = np.asarray(state["clock"],
+                                                                              dtype=float)
         self._started = bool(started)
-        self._clock_s, self._next_sample_s, self._since_solve_s = clock, next_sample, since
+        self._clock_s, self._next_sample_s, self._solved_at_s = clock, next_sample, solved_at
         self._last_status, self._last_fallback = int(status), bool(fallback)
 
     @property
@@ -463,14 +459,13 @@ class MpcController:
 
         if self._started:
             self._clock_s += dt
-            self._since_solve_s += dt
             # tolerance: the clock is a sum of floating-point steps
             if p.sample_period_s > 0 and self._clock_s < self._next_sample_s - 1e-9 * period:
                 return MpcResult(self._u_prev, self._last_status, 0.0, self._last_fallback,
                                  solved=False)
-            dt = self._since_solve_s
+            dt = self._clock_s - self._solved_at_s
         self._started = True
-        self._since_solve_s = 0.0
+        self._solved_at_s = self._clock_s
         if p.sample_period_s > 0:  # the first sample instant after this call
             self._next_sample_s = p.sample_period_s * (
                 math.floor(self._clock_s / p.sample_period_s + 1e-9) + 1)
@@ -517,7 +512,6 @@ class MpcController:
         if status == STATUS_FAILED:
             # fallback: maximum braking, flagged; the next solve starts cold
             self._u_prev = p.a_min_mps2
-            self._have_guess = False
             self._z = np.zeros(self.nz)
             self._lam_a = np.zeros(self.n_con)
             self._lam_x = np.zeros(self.nz)
@@ -526,7 +520,6 @@ class MpcController:
         u0 = float(min(max(z[self._iu], lo), hi))
         self._z, self._lam_x, self._lam_a = z, lam_x, lam_a
         self._u_prev = u0
-        self._have_guess = True
         self._last_status, self._last_fallback = status, False
         return MpcResult(u0, status, solve_time_s, False)
 
