@@ -2,14 +2,14 @@
 
     python bench/bench_closed_loop.py [--scenario FILE] [--repeat 5] [--sweep 30]
 
-1. Real-time factor (simulated s per wall s) of one scenario through the FMUs (mil.master,
-   fmpy) against the same loop calling the cores in-process (mil.master.run_in_process:
+1. Real-time factor (simulated s per wall s) of one scenario through the FMUs (mil.sim.master,
+   fmpy) against the same loop calling the cores in-process (mil.sim.reference.run_in_process:
    the same schedule, the same code inside the FMUs, no FMI), per shipped system, medians
    of ``--repeat`` runs side by side, and ``mpc`` re-solving its QP at every step instead of
    on its 0.1 s sample clock. Targets: FMU loop ≥ 0.7× the in-process speed and ≥ 50× real
    time with the MPC.
 2. Sweep throughput (runs per wall s) of ``--sweep`` scenario runs with 1 and 2 worker
-   processes (mil.runner.run_jobs, worker start-up included). Target: ≥ 1.7× with 2.
+   processes (mil.sim.pool.run_jobs, worker start-up included). Target: ≥ 1.7× with 2.
 
 The predictor uses the shipped weights (fmus/predictor/resources) when they exist, else
 untrained weights of the same shapes (same cost per step).
@@ -41,7 +41,7 @@ def _systems():
     (``sample_period_s: 0``) as the reference for the MPC's own 0.1 s sample clock."""
     import yaml
 
-    from mil.system import SHIPPED_SYSTEMS, load_system, parse_system_text, system_path
+    from mil.sim.system import SHIPPED_SYSTEMS, load_system, parse_system_text, system_path
 
     systems = [(name, load_system(name)) for name in SHIPPED_SYSTEMS]
     doc = yaml.safe_load(system_path("mpc").read_text())
@@ -51,8 +51,8 @@ def _systems():
 
 
 def realtime_factors(scenario_path: Path, fmus: dict[str, Path], repeat: int) -> None:
-    from mil.master import CoSimulation
     from mil.scenario import load_scenario
+    from mil.sim.master import CoSimulation
 
     sc = load_scenario(scenario_path)
     print(f"\n1. one scenario: {sc.name} ({sc.duration_s:g} s at {sc.step_size_s:g} s steps), "
@@ -78,7 +78,8 @@ def realtime_factors(scenario_path: Path, fmus: dict[str, Path], repeat: int) ->
 
 
 def sweep(scenarios: list[Path], fmus: dict[str, Path], runs: int, repeat: int) -> None:
-    from mil.runner import prepare, run_jobs
+    from mil.sim.plan import prepare
+    from mil.sim.pool import run_jobs
 
     paths = [str(p) for p in scenarios]
     plan = prepare(paths, systems=["mpc"], fmu_paths=fmus,

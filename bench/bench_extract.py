@@ -1,6 +1,6 @@
 """Benchmark: read + detect cut-ins on a full-size highD recording, mil vs highD-style baseline.
 
-mil: ``mil.highd.read_recording`` (validated, normalised, vectorised) + ``mil.cutin.detect_cutins``.
+mil: ``mil.highd.read_recording`` (validated, normalised, vectorised) + ``mil.cutins.detect.detect_cutins``.
 Baseline: the way highD's own Python tooling (``read_csv.py`` of highD-dataset) reads the
 same three files -- pandas ``read_csv``, ``groupby`` track id into one dict of numpy arrays
 per track -- then the same cut-in rules applied with a per-track Python loop.
@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 
 from mil import highd
-from mil.cutin import CutinCriteria, detect_cutins
+from mil.cutins.detect import CutinCriteria, detect_cutins
 
 MIN_ROWS = 350_000  # a full highD recording (DESIGN.md §4)
 
@@ -102,7 +102,7 @@ def baseline_read(folder: Path, rid: int) -> tuple[list[dict], dict, dict]:
 
 def baseline_detect(data: tuple[list[dict], dict, dict],
                     crit: CutinCriteria) -> list[tuple[int, int, int]]:
-    """Per-track Python loop with the same rules as mil.cutin.detect_cutins."""
+    """Per-track Python loop with the same rules as mil.cutins.detect.detect_cutins."""
     tracks, static, meta = data
     fps = meta["frameRate"]
     by_id = {}
@@ -205,7 +205,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         _cache_env(Path(tmp) / "cache")  # never the user's cache, removed afterwards
         if args.recording:
-            folder, rid = highd._resolve(args.recording, None)
+            folder, rid = highd.resolve_recording(args.recording, None)
         else:
             folder, rid = generate(Path(tmp) / "data", args.duration_s, args.seed)
         tracks_file = highd.recording_files(folder, rid)["tracks"]

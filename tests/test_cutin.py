@@ -7,9 +7,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mil.cutin import CutinCriteria, TrackIndex, detect_cutins, lane_changes
-from mil.cutin_features import cutin_features
-from mil.cutin_scenarios import ScenarioOptions, cutin_scenario
+from mil.cutins.detect import CutinCriteria, TrackIndex, detect_cutins, lane_changes
+from mil.cutins.features import cutin_features
+from mil.cutins.scenarios import ScenarioOptions, cutin_scenario
 from mil.errors import ValidationError
 from mil.scenario import load_scenario, validate_scenario, write_scenario
 
@@ -220,7 +220,7 @@ def test_scenario_without_leader():
 
 
 def test_match_cutins_one_to_one_with_tolerance():
-    from mil.cutin_match import match_cutins
+    from mil.cutins.match import match_cutins
 
     truth = pd.DataFrame({"recording_id": [1, 1, 1, 2], "sv_id": [5, 5, 7, 5],
                           "pv_id": [6, 6, 8, 6], "lane_change_frame": [100, 400, 300, 100]})

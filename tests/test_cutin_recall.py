@@ -1,7 +1,7 @@
 """Acceptance: `mil extract` finds the cut-ins `mil synth` injected (recall, precision >= 0.95).
 
 The seed (5151) was not used while developing the detection (dev seeds: 11, 12, 13 and the
-shipped-data seeds 2026, 2027); thresholds come from mil.cutin.CutinCriteria's sources,
+shipped-data seeds 2026, 2027); thresholds come from mil.cutins.detect.CutinCriteria's sources,
 not from this test. Match: same recording, SV and PV, lane-change frame within +-25 frames.
 """
 from __future__ import annotations
@@ -13,8 +13,8 @@ import pandas as pd
 import pytest
 
 from mil.cli import main
-from mil.cutin_features import FEATURE_COLUMNS
-from mil.cutin_match import match_cutins
+from mil.cutins.features import FEATURE_COLUMNS
+from mil.cutins.match import match_cutins
 from mil.scenario import load_scenarios
 
 SEED = 5151

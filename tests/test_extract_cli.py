@@ -81,7 +81,7 @@ FIXTURE = Path(__file__).parent / "fixtures" / "highd"  # 90 s synthetic, 4 inje
 def test_extract_fixture_end_to_end(tmp_path: Path, capsys):
     import pandas as pd
 
-    from mil.cutin_match import match_cutins
+    from mil.cutins.match import match_cutins
     from mil.scenario import load_scenarios
 
     out = tmp_path / "out"

@@ -11,6 +11,7 @@ import pytest
 
 from mil import highd
 from mil.errors import ValidationError
+from mil.highd import reader as highd_reader
 
 FIXTURE = Path(__file__).parent / "fixtures" / "highd"
 UPPER = [8.5, 12.4, 16.3]  # 2+2 lanes: laneIds 2, 3 | median 4 | 5, 6
@@ -422,7 +423,7 @@ def test_line_numbers_refer_to_the_file_even_when_rows_are_unsorted(bad):
 def cached(tmp_path: Path, monkeypatch):
     """The fixture recording with the parsed-recording cache in tmp_path/cache, on for
     small files too; yields (data folder, cache folder)."""
-    from mil import highd_cache
+    from mil.highd import cache as highd_cache
 
     folder = tmp_path / "rec"
     shutil.copytree(FIXTURE, folder)
@@ -449,7 +450,7 @@ def _entries(cache: Path) -> list[Path]:
 def _no_parsing(monkeypatch) -> None:
     def fail(*_args):
         raise AssertionError("parsed although the cache entry is valid")
-    monkeypatch.setattr(highd, "_read_validated", fail)
+    monkeypatch.setattr(highd_reader, "_read_validated", fail)
 
 
 def test_cache_hit_returns_the_data_of_a_fresh_read_without_parsing(cached, monkeypatch):
@@ -512,7 +513,7 @@ def test_cache_skips_small_files_and_survives_an_unusable_cache_folder(bad, monk
     monkeypatch.setenv("MIL_CACHE_DIR", str(tmp_path / "cache"))
     highd.read_recording(folder, 1)  # the fixture is far below MIN_TRACKS_BYTES
     assert not (tmp_path / "cache").exists()
-    from mil import highd_cache
+    from mil.highd import cache as highd_cache
 
     monkeypatch.setattr(highd_cache, "MIN_TRACKS_BYTES", 0)
     blocker = tmp_path / "not_a_folder"
@@ -536,6 +537,6 @@ def test_cache_drops_entries_of_deleted_recordings(cached, tmp_path):
 
 
 def highd_cache_entry(folder: Path) -> Path:
-    from mil import highd_cache
+    from mil.highd import cache as highd_cache
 
     return highd_cache.entry_path(highd_cache.file_stamps(highd.recording_files(folder, 1)))

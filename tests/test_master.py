@@ -1,4 +1,4 @@
-"""mil.master: the fmpy co-simulation against the in-process loop of the same cores."""
+"""mil.sim.master: the fmpy co-simulation against the in-process loop of the same cores."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -8,9 +8,10 @@ import pytest
 from mil_run_support import built_fmus, make_cutin, systems_available
 
 from mil.errors import ValidationError
-from mil.master import CoSimulation, load_fmu
 from mil.scenario import load_scenario
-from mil.system import SYSTEMS_DIR, load_system
+from mil.sim.fmu_cache import load_fmu
+from mil.sim.master import CoSimulation
+from mil.sim.system import SYSTEMS_DIR, load_system
 
 WALL_CLOCK = {"controller.solve_time_s"}  # a measurement of wall time by definition
 

@@ -10,7 +10,9 @@ import pytest
 from lxml import etree
 from mil_run_support import JUNIT_XSD, browser, render
 
-from mil.report import ReportWriter, RunInfo, junit_document, page_name, write_junit
+from mil.report import ReportWriter, RunInfo
+from mil.report.names import page_name
+from mil.report.results import junit_document, write_junit
 
 EVIL = 'cutin_<script>alert("x")</script>&amp'
 

@@ -28,8 +28,8 @@ from mil_run_support import (
 
 from mil.cli import main
 from mil.errors import EXIT_BAD_INPUT, EXIT_ERROR, EXIT_FAIL, EXIT_INTERRUPTED, EXIT_OK
-from mil.runner import execute, prepare
-from mil.system import SYSTEMS_DIR
+from mil.sim.plan import execute, prepare
+from mil.sim.system import SYSTEMS_DIR
 
 ROOT = Path(__file__).resolve().parents[1]
 

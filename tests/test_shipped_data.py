@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from mil.cutin_features import FEATURE_COLUMNS
+from mil.cutins.features import FEATURE_COLUMNS
 from mil.scenario import load_scenarios
 from mil.synth import GENERATOR_VERSION
 

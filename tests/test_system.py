@@ -1,4 +1,4 @@
-"""mil.system: schema, shipped systems, wiring errors caught on load, step order."""
+"""mil.sim.system: schema, shipped systems, wiring errors caught on load, step order."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -7,14 +7,8 @@ import pytest
 from mil_run_support import DATA, built_fmus, systems_available
 
 from mil.errors import InputError, ValidationError
-from mil.system import (
-    SHIPPED_SYSTEMS,
-    FmuInterface,
-    Variable,
-    available_systems,
-    load_system,
-    step_order,
-)
+from mil.sim.system import SHIPPED_SYSTEMS, available_systems, load_system
+from mil.sim.wiring import FmuInterface, Variable, step_order
 
 BAD = DATA / "systems"
 
@@ -134,8 +128,8 @@ connections:
 def test_parameter_default_applies_when_the_scenario_has_no_value(interfaces):
     import dataclasses
 
-    from mil.master import _resolve_value
     from mil.scenario import load_scenario
+    from mil.sim.master import _resolve_value
 
     system = load_system("mpc", interfaces)
     v_set = system.fmus["controller"].parameters["v_set_mps"]

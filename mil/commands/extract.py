@@ -5,7 +5,7 @@ import argparse
 
 HELP = "find aggressive cut-ins in highD(-format) recordings; write events, features, scenarios"
 
-# CLI flag -> CutinCriteria field (defaults and their sources: mil.cutin.CutinCriteria)
+# CLI flag -> CutinCriteria field (defaults and their sources: mil.cutins.detect.CutinCriteria)
 _THRESHOLDS = {
     "max_thw_s": (float, "max THW of the SV to the PV at the lane change [s]"),
     "min_sv_decel_mps2": (float, "min strongest SV deceleration after the lane change [m/s^2]"),
@@ -36,8 +36,8 @@ def _id_list(text: str) -> list[int]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from mil.cutin import CutinCriteria
-    from mil.cutin_features import DEFAULT_WINDOW_AFTER, DEFAULT_WINDOW_BEFORE
+    from mil.cutins.detect import CutinCriteria
+    from mil.cutins.features import DEFAULT_WINDOW_AFTER, DEFAULT_WINDOW_BEFORE
 
     parser.add_argument("highd_dir", metavar="HIGHD_DIR", help="folder with XX_tracks.csv, ...")
     parser.add_argument("--out", required=True, metavar="DIR",
@@ -53,7 +53,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--recordings", type=_id_list, metavar="IDS",
                         help="only these recordings, e.g. 1,2,5 or 1-3 (default all)")
     defaults = CutinCriteria()
-    g = parser.add_argument_group("cut-in thresholds (mil.cutin.CutinCriteria)")
+    g = parser.add_argument_group("cut-in thresholds (mil.cutins.detect.CutinCriteria)")
     for name, (typ, text) in _THRESHOLDS.items():
         default = getattr(defaults, name)
         g.add_argument("--" + name.replace("_", "-"), type=typ, default=None, metavar="X",
@@ -78,10 +78,10 @@ def run(args) -> int:
     import re
     from pathlib import Path
 
-    from mil.cutin import CutinCriteria
-    from mil.cutin_scenarios import ScenarioOptions
+    from mil.cutins.detect import CutinCriteria
+    from mil.cutins.extract import INJECTED_FILE, extract
+    from mil.cutins.scenarios import ScenarioOptions
     from mil.errors import Problem, ValidationError
-    from mil.extract import INJECTED_FILE, extract
 
     overrides = {k: getattr(args, k) for k in _THRESHOLDS if getattr(args, k) is not None}
     criteria = CutinCriteria(**overrides)
@@ -115,7 +115,7 @@ def run(args) -> int:
     if truth_path.is_file():  # synthetic data: say how the detection compares to the truth
         import pandas as pd
 
-        from mil.cutin_match import KEYS, match_cutins
+        from mil.cutins.match import KEYS, match_cutins
 
         truth = pd.read_csv(truth_path)
         if set(KEYS + ["lane_change_frame"]) <= set(truth.columns):

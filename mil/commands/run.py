@@ -34,7 +34,7 @@ def run(args) -> int:
     from pathlib import Path
 
     from mil.errors import InputError
-    from mil.runner import verify
+    from mil.sim.plan import verify
 
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"must be ≥ 1, got {args.jobs}", field="-j")

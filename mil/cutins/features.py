@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from mil.cutin import TrackIndex
+from mil.cutins.detect import TrackIndex
 
 #: The study's window (40 frames before and after the lane change).
 STUDY_WINDOW_FRAMES = 40
@@ -28,7 +28,7 @@ FEATURE_COLUMNS = (
 def cutin_features(recording, events: pd.DataFrame, window_before: int = DEFAULT_WINDOW_BEFORE,
                    window_after: int = DEFAULT_WINDOW_AFTER,
                    index: TrackIndex | None = None) -> pd.DataFrame:
-    """Per-frame features of ``events`` (from :func:`mil.cutin.detect_cutins`)."""
+    """Per-frame features of ``events`` (from :func:`mil.cutins.detect.detect_cutins`)."""
     tr = recording.tracks
     idx = index or TrackIndex(tr)
     if events.empty:

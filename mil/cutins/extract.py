@@ -16,14 +16,14 @@ from pathlib import Path
 
 import pandas as pd
 
-from mil.cutin import EVENT_COLUMNS, CutinCriteria, TrackIndex, detect_cutins
-from mil.cutin_features import (
+from mil.cutins.detect import EVENT_COLUMNS, CutinCriteria, TrackIndex, detect_cutins
+from mil.cutins.features import (
     DEFAULT_WINDOW_AFTER,
     DEFAULT_WINDOW_BEFORE,
     FEATURE_COLUMNS,
     cutin_features,
 )
-from mil.cutin_scenarios import ScenarioOptions, cutin_scenarios
+from mil.cutins.scenarios import ScenarioOptions, cutin_scenarios
 from mil.errors import InputError, Problem, ValidationError
 from mil.scenario import Scenario, write_scenario
 

@@ -18,7 +18,7 @@ import pandas as pd
 
 from mil import highd
 from mil.errors import InputError
-from mil.synth_traffic import DT_S, TrafficConfig, TrafficLog, TrafficSim
+from mil.synth.traffic import DT_S, TrafficConfig, TrafficLog, TrafficSim
 
 #: Bumped whenever the output for the same options and seed changes (data made with another
 #: version must be regenerated to be reproducible; tests/test_synth.py's fixture test fails

@@ -1,4 +1,4 @@
-"""Scenario files (schema ``mil.scenario/1``): the model, a validating loader and a writer.
+"""Scenario files (schema ``mil.scenario/1``): a validating loader and a writer.
 
 A scenario is a YAML file plus a trajectory CSV next to it (see docs/scenario.md for every
 field, unit and criterion). :func:`load_scenario` checks everything at once and raises one
@@ -13,7 +13,6 @@ import os
 import re
 import tempfile
 from collections.abc import Iterable
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -22,160 +21,22 @@ import pandas as pd
 import yaml
 
 from mil.errors import Problem, ValidationError
-
-SCHEMA = "mil.scenario/1"
-
-#: Trajectory CSV columns, in the order the writer puts them.
-TRAJECTORY_COLUMNS = (
-    "t_s",
-    "leader_x_m",
-    "leader_v_mps",
-    "leader_in_lane",
-    "pv_x_m",
-    "pv_v_mps",
-    "pv_in_lane",
-    "sv_x_m",
-    "sv_v_mps",
-    "sv_a_mps2",
+from mil.scenario.model import (
+    _CONTROLLER_RE,
+    _IN_LANE_COLUMNS,
+    _LENGTH_RANGE_M,
+    _NAME_RE,
+    _SPEED_COLUMNS,
+    _T_TOL_S,
+    KNOWN_CRITERIA,
+    SCHEMA,
+    SOURCE_KINDS,
+    TRAJECTORY_COLUMNS,
+    ReplayedVehicle,
+    Scenario,
+    Source,
+    SvInit,
 )
-_IN_LANE_COLUMNS = ("leader_in_lane", "pv_in_lane")
-_SPEED_COLUMNS = ("leader_v_mps", "pv_v_mps", "sv_v_mps")
-
-#: Criterion name -> (required parameters, optional parameters). mil.criteria implements
-#: exactly these (docs/scenario.md says what each one measures).
-KNOWN_CRITERIA: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "no_collision": ((), ()),
-    "min_ttc_s": (("threshold",), ()),
-    "min_gap_m": (("threshold",), ()),
-    "min_thw_s": (("threshold",), ()),
-    "time_gap_recovery_s": (("threshold", "time_gap_s"), ()),
-    "max_decel_mps2": (("threshold",), ()),
-    "max_accel_mps2": (("threshold",), ()),
-    "max_jerk_mps3": (("threshold",), ("window_s",)),
-    "human_rmse_mps2": (("threshold",), ()),
-    "un_r157_avoidable": ((), ()),
-}
-
-SOURCE_KINDS = ("synthetic", "highd")
-_NAME_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
-_CONTROLLER_RE = re.compile(r"^[a-z0-9_]+$")
-_LENGTH_RANGE_M = (0.0, 30.0)  # exclusive low: no vehicle is longer than a 30 m road train
-_T_TOL_S = 1e-6  # tolerance on the trajectory's time grid (CSV round-off)
-
-
-@dataclass
-class SvInit:
-    """Initial state of the subject vehicle at t = 0."""
-
-    x0_m: float  # centre, along travel, recording coordinates [m]
-    v0_mps: float  # [m/s]
-    a0_mps2: float  # [m/s^2]
-    length_m: float  # [m]
-    # ACC set speed [m/s], optional: the speed the driver set (mil extract: the recorded
-    # speed at t = 0, as pressing SET adopts the current speed in production ACCs).
-    v_set_mps: float | None = None
-
-
-@dataclass
-class ReplayedVehicle:
-    """A vehicle replayed from the trajectory file (its columns carry its prefix)."""
-
-    id: int
-    length_m: float  # [m]
-
-
-@dataclass
-class Source:
-    """Where the scenario came from (provenance)."""
-
-    kind: str  # "synthetic" | "highd"
-    dataset: str
-    recording_id: int
-    sv_id: int
-    pv_id: int
-    lane_change_frame: int
-    lane_change_time_s: float  # t_s of the lane change [s]
-    frame_rate_hz: float
-    leader_id: int = 0
-    start_frame: int | None = None
-
-
-@dataclass
-class Scenario:
-    """One closed-loop cut-in test. ``trajectory`` holds the CSV's columns."""
-
-    name: str
-    description: str
-    source: Source
-    step_size_s: float
-    duration_s: float
-    controller: str
-    sv: SvInit
-    trajectory_file: str  # relative to the YAML file
-    leader: ReplayedVehicle | None
-    pv: ReplayedVehicle
-    criteria: dict[str, dict[str, float]]
-    trajectory: pd.DataFrame
-    cutin: dict[str, float] = field(default_factory=dict)
-    schema: str = SCHEMA
-    path: Path | None = None  # the YAML file it was loaded from / written to
-
-    def to_dict(self) -> dict[str, Any]:
-        """The YAML document (plain Python types, key order as documented)."""
-        src = {
-            "kind": self.source.kind,
-            "dataset": self.source.dataset,
-            "recording_id": int(self.source.recording_id),
-            "sv_id": int(self.source.sv_id),
-            "pv_id": int(self.source.pv_id),
-            "leader_id": int(self.source.leader_id),
-            "lane_change_frame": int(self.source.lane_change_frame),
-        }
-        if self.source.start_frame is not None:
-            src["start_frame"] = int(self.source.start_frame)
-        src["lane_change_time_s"] = _f(self.source.lane_change_time_s)
-        src["frame_rate_hz"] = _f(self.source.frame_rate_hz)
-        doc: dict[str, Any] = {
-            "schema": self.schema,
-            "name": self.name,
-            "description": self.description,
-            "source": src,
-        }
-        if self.cutin:
-            doc["cutin"] = {k: _f(v) for k, v in self.cutin.items()}
-        doc.update(
-            {
-                "step_size_s": _f(self.step_size_s),
-                "duration_s": _f(self.duration_s),
-                "controller": self.controller,
-                "sv": {
-                    "x0_m": _f(self.sv.x0_m),
-                    "v0_mps": _f(self.sv.v0_mps),
-                    "a0_mps2": _f(self.sv.a0_mps2),
-                    "length_m": _f(self.sv.length_m),
-                    **({} if self.sv.v_set_mps is None else {"v_set_mps": _f(self.sv.v_set_mps)}),
-                },
-                "trajectory": self.trajectory_file,
-                "vehicles": {
-                    "leader": None
-                    if self.leader is None
-                    else {"id": int(self.leader.id), "length_m": _f(self.leader.length_m)},
-                    "pv": {"id": int(self.pv.id), "length_m": _f(self.pv.length_m)},
-                },
-                "criteria": {
-                    name: {k: _f(v) for k, v in params.items()}
-                    for name, params in self.criteria.items()
-                },
-            }
-        )
-        return doc
-
-
-def _f(x: float, digits: int = 4) -> float:
-    """Round for diffable YAML; keep inf as inf."""
-    x = float(x)
-    return x if not math.isfinite(x) else round(x, digits)
-
 
 # --------------------------------------------------------------------------- validation
 

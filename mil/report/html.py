@@ -1,4 +1,4 @@
-"""Verification reports of a run: ``index.html``, ``scenarios/<name>.html``, ``junit.xml``,
+"""The HTML pages of a run's report: ``index.html``, ``scenarios/<name>.html``, ``junit.xml``,
 ``results.json`` (all written atomically, so a crash or Ctrl-C leaves the last valid one).
 
 The HTML is self-contained (inline CSS, JS and data; no CDN, works offline); every name and
@@ -13,257 +13,36 @@ from __future__ import annotations
 
 import html
 import json
-import math
-import os
-import platform
-import re
-import socket
 import string
-import tempfile
-import time
-from collections import Counter
-from collections.abc import Iterable
-from dataclasses import dataclass, field
-from datetime import datetime, timezone
 from importlib import resources
 from pathlib import Path
-from xml.etree import ElementTree as ET
 
 import mil
-
-RESULTS_SCHEMA = "mil.results/1"
-PASS, FAIL, ERROR = "PASS", "FAIL", "ERROR"
-
-#: Key metrics shown in the tables (criterion names, mil.criteria).
-KEY_METRICS = ("min_gap_m", "min_ttc_s", "min_thw_s", "max_decel_mps2", "max_jerk_mps3",
-               "time_gap_recovery_s", "human_rmse_mps2")
-
-_SAFE_RE = re.compile(r"[^A-Za-z0-9_.-]+")
+from mil.report.names import format_number, page_name
+from mil.report.results import (
+    ERROR,
+    FAIL,
+    KEY_METRICS,
+    PASS,
+    RunInfo,
+    _json_safe,
+    provenance,
+    summarize,
+)
 
 
 def _esc(x: object) -> str:
     return html.escape(str(x), quote=True)
 
 
-def page_name(scenario: str) -> str:
-    """File name of a scenario's page (scenario names are [A-Za-z0-9_.-]+ already)."""
-    safe = _SAFE_RE.sub("_", scenario).strip(".") or "scenario"
-    return f"{safe}.html"
-
-
-def trace_name(scenario: str, system: str) -> str:
-    """File name of a run's recorded outputs."""
-    return page_name(f"{scenario}.{system}")[: -len(".html")] + ".csv"
-
-
-def trace_csv(outputs: dict) -> str:
-    """Every recorded output of a run as CSV (t_s first, then instance.variable columns)."""
-    import io
-
-    import numpy as np
-
-    names = ["t_s", *sorted(k for k in outputs if k != "t_s")]
-    n = len(outputs["t_s"])
-    table = np.column_stack([np.asarray(outputs[k], dtype=float)[:n] for k in names])
-    buf = io.StringIO()
-    np.savetxt(buf, table, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
-    return buf.getvalue()
-
-
-def atomic_write(path: Path, text: str) -> None:
-    """Write via a temporary file and rename: readers never see half a file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; a report is for reading
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def _template(name: str) -> str:
-    return resources.files("mil").joinpath("templates", name).read_text(encoding="utf-8")
+    return resources.files("mil.report").joinpath("templates", name).read_text(encoding="utf-8")
 
 
-def _num(v: object) -> str:
-    if v is None:
-        return "–"
-    if isinstance(v, str):
-        return v
-    v = float(v)
-    if math.isinf(v):
-        return "inf" if v > 0 else "-inf"
-    if math.isnan(v):
-        return "nan"
-    return f"{v:.3f}" if abs(v) < 100 else f"{v:.1f}"
 
 
 def _badge(status: str) -> str:
     return f'<span class="badge {_esc(status)}">{_esc(status)}</span>'
-
-
-@dataclass
-class RunInfo:
-    """What a report says about the run as a whole."""
-
-    name: str
-    command: list[str]
-    systems: dict[str, dict]  # name -> {path, sha256, description}
-    fmus: dict[str, dict]  # name -> {path, sha256}
-    seed: int = 0
-    started_utc: str = field(
-        default_factory=lambda: datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"))
-    input_errors: list[dict] = field(default_factory=list)  # files that could not be loaded
-    planned: int = 0  # number of scenario × system runs planned
-
-
-def provenance(info: RunInfo) -> dict:
-    versions = {"mil": mil.__version__, "python": platform.python_version()}
-    for pkg in ("numpy", "pandas", "fmpy", "pythonfmu", "casadi", "dask", "distributed", "torch"):
-        try:
-            from importlib.metadata import version
-
-            versions[pkg] = version(pkg)
-        except Exception:  # noqa: BLE001 - not installed
-            continue
-    return {
-        "versions": versions,
-        "platform": platform.platform(),
-        "fmus": info.fmus,
-        "systems": info.systems,
-        "seed": info.seed,
-    }
-
-
-def summarize(results: list[dict]) -> dict:
-    counts = Counter(r["status"] for r in results)
-    total = len(results)
-    by_system: dict[str, dict] = {}
-    for r in results:
-        s = by_system.setdefault(r["system"], {"total": 0, PASS: 0, FAIL: 0, ERROR: 0})
-        s["total"] += 1
-        s[r["status"]] += 1
-    for s in by_system.values():
-        s["pass_rate"] = round(s[PASS] / s["total"], 6) if s["total"] else None
-    by_criterion: dict[str, dict] = {}
-    for r in results:
-        for v in r["verdicts"]:
-            c = by_criterion.setdefault(v["name"], {PASS: 0, FAIL: 0, ERROR: 0})
-            c[v["status"]] += 1
-    return {
-        "total": total, "pass": counts[PASS], "fail": counts[FAIL], "error": counts[ERROR],
-        "pass_rate": round(counts[PASS] / total, 6) if total else None,
-        "by_system": by_system, "by_criterion": by_criterion,
-    }
-
-
-# --- results.json -------------------------------------------------------------------------
-
-
-def results_document(info: RunInfo, results: list[dict], state: str) -> dict:
-    keep = ("scenario", "system", "status", "message", "scenario_file", "scenario_hash",
-            "description", "verdicts", "metrics", "steps", "simulated_s", "wall_s",
-            "cpu_s", "sim_wall_s", "worker_pid", "trace_csv")
-    return {
-        "schema": RESULTS_SCHEMA,
-        "run": {"name": info.name, "state": state, "started_utc": info.started_utc,
-                "written_utc": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-                "command": info.command, "planned": info.planned, "finished": len(results)},
-        "provenance": provenance(info),
-        "summary": summarize(results),
-        "input_errors": info.input_errors,
-        "results": [{k: r.get(k) for k in keep} for r in results],
-    }
-
-
-def _json_safe(x):
-    if isinstance(x, float) and not math.isfinite(x):
-        return "nan" if math.isnan(x) else ("inf" if x > 0 else "-inf")
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_json_safe(v) for v in x]
-    return x
-
-
-def write_results_json(out: Path, info: RunInfo, results: list[dict], state: str) -> Path:
-    doc = _json_safe(results_document(info, results, state))
-    path = out / "results.json"
-    atomic_write(path, json.dumps(doc, indent=1, allow_nan=False) + "\n")
-    return path
-
-
-# --- junit.xml ----------------------------------------------------------------------------
-
-
-def junit_document(info: RunInfo, results: list[dict]) -> ET.Element:
-    root = ET.Element("testsuites")
-    host = socket.gethostname() or "localhost"
-    stamp = info.started_utc.rstrip("Z")
-    systems = sorted({r["system"] for r in results})
-    for k, system in enumerate(systems):
-        rs = [r for r in results if r["system"] == system]
-        cases = []
-        n_fail = n_err = 0
-        for r in rs:
-            per = r["wall_s"] / max(len(r["verdicts"]), 1)
-            for v in r["verdicts"]:
-                cases.append((r, v, per))
-                n_fail += v["status"] == FAIL
-                n_err += v["status"] == ERROR
-        suite = ET.SubElement(root, "testsuite", {
-            "name": f"mil.{system}", "timestamp": stamp, "hostname": host,
-            "tests": str(len(cases)), "failures": str(n_fail), "errors": str(n_err),
-            "time": f"{sum(r['wall_s'] for r in rs):.3f}", "package": "mil", "id": str(k)})
-        props = ET.SubElement(suite, "properties")
-        sysinfo = info.systems.get(system, {})
-        for name, value in (("system", system), ("system_sha256", sysinfo.get("sha256", "")),
-                            ("seed", str(info.seed)), ("mil_version", mil.__version__)):
-            ET.SubElement(props, "property", {"name": name, "value": value})
-        for fname, f in sorted(info.fmus.items()):
-            ET.SubElement(props, "property", {"name": f"fmu.{fname}.sha256",
-                                              "value": f.get("sha256", "")})
-        for r, v, per in cases:
-            case = ET.SubElement(suite, "testcase", {
-                "classname": f"{system}.{r['scenario']}", "name": v["name"],
-                "time": f"{per:.4f}"})
-            text = (f"value {_num(v['value'])} {v['unit']}, required {v['comparison']} "
-                    f"{_num(v['threshold'])}. {v['message']}").strip()
-            if v["status"] == FAIL:
-                el = ET.SubElement(case, "failure", {"message": text, "type": "CriterionFailed"})
-                el.text = text
-            elif v["status"] == ERROR:
-                el = ET.SubElement(case, "error", {"message": v["message"] or r["message"],
-                                                   "type": "SimulationError"})
-                el.text = "\n".join([r["message"], *r.get("log", [])[-20:]])
-        out = ET.SubElement(suite, "system-out")
-        out.text = "\n".join(f"{r['scenario']}: {r['status']} {r['message']}".strip()
-                             for r in rs)
-        ET.SubElement(suite, "system-err").text = ""
-    for k, err in enumerate(info.input_errors, start=len(systems)):  # unreadable files
-        suite = ET.SubElement(root, "testsuite", {
-            "name": "mil.input", "timestamp": stamp, "hostname": host, "tests": "1",
-            "failures": "0", "errors": "1", "time": "0", "package": "mil", "id": str(k)})
-        ET.SubElement(suite, "properties")
-        case = ET.SubElement(suite, "testcase", {"classname": "input", "name": err["file"],
-                                                 "time": "0"})
-        ET.SubElement(case, "error", {"message": err["message"], "type": "InputError"}).text = (
-            err["message"])
-        ET.SubElement(suite, "system-out").text = ""
-        ET.SubElement(suite, "system-err").text = ""
-    return root
-
-
-def write_junit(out: Path, info: RunInfo, results: list[dict]) -> Path:
-    root = junit_document(info, results)
-    ET.indent(root)
-    text = ET.tostring(root, encoding="unicode", xml_declaration=False)
-    path = out / "junit.xml"
-    atomic_write(path, '<?xml version="1.0" encoding="UTF-8"?>\n' + text + "\n")
-    return path
 
 
 # --- HTML ---------------------------------------------------------------------------------
@@ -286,7 +65,7 @@ def _metric_cell(r: dict, name: str) -> str:
     if v is None:
         return '<td class="num" data-sort="">–</td>'
     cls = "num" + (f" {v['status']}" if v["status"] != PASS else "")
-    shown = _num(v["value"])
+    shown = format_number(v["value"])
     return f'<td class="{cls}" data-sort="{_esc(shown)}">{_esc(shown)}</td>'
 
 
@@ -330,7 +109,7 @@ def index_html(info: RunInfo, results: list[dict], state: str) -> str:
                 vals = sorted(_float(r["metrics"].get(m)) for r in rs
                               if r["metrics"].get(m) is not None)
                 med = vals[len(vals) // 2] if vals else None
-                cells.append(f'<td class="num">{_esc(_num(med))}</td>')
+                cells.append(f'<td class="num">{_esc(format_number(med))}</td>')
             pr = "–" if st["pass_rate"] is None else f"{100 * st['pass_rate']:.1f} %"
             parts.append(f"<tr><td>{_esc(name)}</td><td class=\"num\">{st['total']}</td>"
                          f"<td class=\"num\">{st[PASS]}</td><td class=\"num\">{st[FAIL]}</td>"
@@ -502,7 +281,7 @@ def scenario_html(info: RunInfo, scenario: str, results: list[dict]) -> str:
             for r in results:
                 v = next((v for v in r["verdicts"] if v["name"] == c), None)
                 row += ("<td>–</td>" if v is None else
-                        f"<td>{_badge(v['status'])} {_esc(_num(v['value']))}</td>")
+                        f"<td>{_badge(v['status'])} {_esc(format_number(v['value']))}</td>")
             parts.append(row + "</tr>")
         parts.append("</table>")
         group = _comparison_group("plots-all", results)
@@ -521,8 +300,8 @@ def scenario_html(info: RunInfo, scenario: str, results: list[dict]) -> str:
                      "<th>required</th><th>unit</th><th>note</th></tr>")
         for v in r["verdicts"]:
             parts.append(f"<tr><td>{_esc(v['name'])}</td><td>{_badge(v['status'])}</td>"
-                         f"<td class=\"num\">{_esc(_num(v['value']))}</td>"
-                         f"<td>{_esc(v['comparison'])} {_esc(_num(v['threshold']))}</td>"
+                         f"<td class=\"num\">{_esc(format_number(v['value']))}</td>"
+                         f"<td>{_esc(v['comparison'])} {_esc(format_number(v['threshold']))}</td>"
                          f"<td>{_esc(v['unit'])}</td><td class=\"msg\">{_esc(v['message'])}</td>"
                          "</tr>")
         parts.append("</table>")
@@ -544,55 +323,3 @@ def scenario_html(info: RunInfo, scenario: str, results: list[dict]) -> str:
                  {"groups": groups})
 
 
-# --- the incremental writer ---------------------------------------------------------------
-
-
-class ReportWriter:
-    """Writes a run's report as results arrive; :meth:`finish` writes the final state.
-
-    Scenario pages are written when their result arrives; ``results.json``, ``junit.xml`` and
-    ``index.html`` at most every ``interval_s`` and at the end, so a killed run leaves a
-    valid report of what had finished.
-    """
-
-    def __init__(self, out_dir: Path, info: RunInfo, interval_s: float = 2.0):
-        self.out = Path(out_dir)
-        self.info = info
-        self.results: list[dict] = []
-        self.interval_s = interval_s
-        self._last = 0.0
-        (self.out / "scenarios").mkdir(parents=True, exist_ok=True)
-        self.write_summary("running")
-
-    def add(self, result: dict) -> None:
-        outputs = result.pop("outputs", None)
-        if outputs:
-            name = trace_name(result["scenario"], result["system"])
-            atomic_write(self.out / "scenarios" / name, trace_csv(outputs))
-            result["trace_csv"] = f"scenarios/{name}"
-        self.results.append(result)
-        same = [r for r in self.results if r["scenario"] == result["scenario"]]
-        same.sort(key=lambda r: r["system"])
-        atomic_write(self.out / "scenarios" / page_name(result["scenario"]),
-                     scenario_html(self.info, result["scenario"], same))
-        if time.monotonic() - self._last >= self.interval_s:
-            self.write_summary("running")
-
-    def ordered(self) -> list[dict]:
-        return sorted(self.results, key=lambda r: r.get("index", 0))
-
-    def write_summary(self, state: str) -> None:
-        rs = self.ordered()
-        write_results_json(self.out, self.info, rs, state)
-        write_junit(self.out, self.info, rs)
-        atomic_write(self.out / "index.html", index_html(self.info, rs, state))
-        self._last = time.monotonic()
-
-    def finish(self, state: str = "complete") -> Path:
-        self.write_summary(state)
-        return self.out / "index.html"
-
-
-def overall_status(results: Iterable[dict]) -> str:
-    statuses = {r["status"] for r in results}
-    return ERROR if ERROR in statuses else FAIL if FAIL in statuses else PASS

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from mil.cutin import TrackIndex
+from mil.cutins.detect import TrackIndex
 from mil.scenario import ReplayedVehicle, Scenario, Source, SvInit
 
 
@@ -88,7 +88,7 @@ def _length_m(idx: TrackIndex, cols: dict[str, np.ndarray], vid: int) -> float:
 
 def cutin_scenario(recording, event: pd.Series, options: ScenarioOptions | None = None,
                    index: TrackIndex | None = None) -> Scenario:
-    """The closed-loop scenario of one event (a row of :func:`mil.cutin.detect_cutins`)."""
+    """The closed-loop scenario of one event (a row of :func:`mil.cutins.detect.detect_cutins`)."""
     opt = options or ScenarioOptions()
     tr = recording.tracks
     idx = index or TrackIndex(tr)

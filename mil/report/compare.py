@@ -1,0 +1,75 @@
+"""Compare the verdicts and metrics of two runs' ``results.json`` (timing fields aside).
+
+    python -m mil.report.compare OLD/results.json NEW/results.json [--tolerance 1e-9]
+
+Exit 0 when every (scenario, system) run has the same status, the same verdicts and the same
+metric values (within ``--tolerance``, relative), 1 otherwise; differences are printed.
+Used to check that a refactoring changed no result.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+
+def _runs(path: Path) -> dict[tuple[str, str], dict]:
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    return {(r["scenario"], r["system"]): r for r in doc["results"]}
+
+
+def _same(a: object, b: object, tol: float) -> bool:
+    if isinstance(a, int | float) and isinstance(b, int | float):
+        a, b = float(a), float(b)
+        if math.isnan(a) or math.isnan(b):
+            return math.isnan(a) and math.isnan(b)
+        return a == b or abs(a - b) <= tol * max(abs(a), abs(b))
+    return a == b
+
+
+def differences(old: Path, new: Path, tolerance: float = 1e-9) -> list[str]:
+    """Every difference in status, verdicts or metrics between two results.json files."""
+    a, b = _runs(old), _runs(new)
+    out = [f"{k[0]}@{k[1]}: only in {old}" for k in sorted(a.keys() - b.keys())]
+    out += [f"{k[0]}@{k[1]}: only in {new}" for k in sorted(b.keys() - a.keys())]
+    for key in sorted(a.keys() & b.keys()):
+        ra, rb = a[key], b[key]
+        where = f"{key[0]}@{key[1]}"
+        if ra["status"] != rb["status"]:
+            out.append(f"{where}: status {ra['status']} -> {rb['status']}")
+        va = {v["name"]: v for v in ra["verdicts"]}
+        vb = {v["name"]: v for v in rb["verdicts"]}
+        for name in sorted(va.keys() | vb.keys()):
+            x, y = va.get(name), vb.get(name)
+            if x is None or y is None:
+                out.append(f"{where}: verdict {name} only in one run")
+                continue
+            for fld in ("status", "value", "threshold"):
+                if not _same(x.get(fld), y.get(fld), tolerance):
+                    out.append(f"{where}: {name}.{fld} {x.get(fld)!r} -> {y.get(fld)!r}")
+        for name in sorted(ra["metrics"].keys() | rb["metrics"].keys()):
+            if not _same(ra["metrics"].get(name), rb["metrics"].get(name), tolerance):
+                out.append(f"{where}: metric {name} {ra['metrics'].get(name)!r} -> "
+                           f"{rb['metrics'].get(name)!r}")
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("old", type=Path, help="results.json of the reference run")
+    parser.add_argument("new", type=Path, help="results.json of the run to check")
+    parser.add_argument("--tolerance", type=float, default=1e-9,
+                        help="relative tolerance on numbers (default: %(default)s)")
+    args = parser.parse_args(argv)
+    diffs = differences(args.old, args.new, args.tolerance)
+    for line in diffs:
+        print(line)
+    n = len(_runs(args.new))
+    print(f"{n} runs compared: {'identical' if not diffs else f'{len(diffs)} differences'}")
+    return 1 if diffs else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,174 @@
+"""The per-process FMU cache: FMUs extracted once (content-hash keyed), their shared
+libraries kept loaded, and the FMI callbacks whose logger dispatches by instance name."""
+from __future__ import annotations
+
+import atexit
+import ctypes
+import hashlib
+import shutil
+import tempfile
+from pathlib import Path
+
+from mil.errors import InputError
+from mil.sim.wiring import FmuInterface
+
+FMI_STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
+
+_EXTRACT_ROOT: Path | None = None
+_LOADED: dict[str, _LoadedFmu] = {}
+
+
+def file_sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _cleanup_extracted() -> None:
+    if _EXTRACT_ROOT is not None:
+        shutil.rmtree(_EXTRACT_ROOT, ignore_errors=True)
+
+
+class _LoadedFmu:
+    """One FMU extracted in this process: model description, interface, reusable slaves."""
+
+    def __init__(self, name: str, path: Path, sha: str):
+        global _EXTRACT_ROOT
+        from fmpy import extract, read_model_description
+
+        if _EXTRACT_ROOT is None:
+            _EXTRACT_ROOT = Path(tempfile.mkdtemp(prefix="mil-fmus-"))
+            atexit.register(_cleanup_extracted)
+            # worker processes of multiprocessing end with os._exit (no atexit): their
+            # finalizers with an exit priority still run
+            from multiprocessing import util
+
+            util.Finalize(None, _cleanup_extracted, exitpriority=10)
+        self.name, self.path, self.sha256 = name, path, sha
+        self.unzip_dir = Path(extract(str(path), str(_EXTRACT_ROOT / f"{name}-{sha[:16]}")))
+        self.md = read_model_description(str(self.unzip_dir))
+        if self.md.coSimulation is None:
+            raise InputError("FMU has no co-simulation interface", file=str(path))
+        self.interface = FmuInterface.read(name, self.unzip_dir / "modelDescription.xml")
+        self.slaves: dict[str, _Slave] = {}
+
+    def slave(self, instance: str) -> _Slave:
+        if instance not in self.slaves:
+            self.slaves[instance] = _Slave(self, instance)
+        return self.slaves[instance]
+
+
+def load_fmu(name: str, path: str | Path) -> _LoadedFmu:
+    """The extracted FMU at ``path`` (extracted on first use in this process)."""
+    path = Path(path)
+    sha = file_sha256(path)
+    key = f"{name}:{sha}"
+    if key not in _LOADED:
+        _LOADED[key] = _LoadedFmu(name, path, sha)
+    return _LOADED[key]
+
+
+_LOG_SINKS: dict[str, list[tuple[int, str]]] = {}  # instance name -> its messages
+_CALLBACKS = None
+
+
+def _log_message(_env, name, status, _category, message) -> None:
+    instance = name.decode("utf-8", "replace") if name else ""
+    text = message.decode("utf-8", "replace") if message else ""
+    _LOG_SINKS.setdefault(instance, []).append((int(status), text))
+
+
+def _shared_callbacks():
+    """One FMI callbacks struct per process, its logger dispatching by instance name.
+
+    fmpy's native logger proxy (it formats the variadic message) forwards to the Python
+    function registered last, whatever the struct: so every instance gets the same one
+    and the messages are told apart by the instance name FMI passes along.
+    """
+    global _CALLBACKS
+    if _CALLBACKS is None:
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+        )
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(_log_message)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(ctypes.byref(cb))
+        except Exception:  # noqa: BLE001 - without the proxy the raw format string arrives
+            pass
+        _CALLBACKS = cb
+    return _CALLBACKS
+
+
+class _Slave:
+    """An fmpy FMU2Slave whose library stays loaded; instantiated afresh for every run."""
+
+    def __init__(self, loaded: _LoadedFmu, instance: str):
+        from fmpy.fmi2 import (
+            FMU2Slave,
+        )
+
+        self.instance = instance
+        self.fmu = FMU2Slave(
+            guid=loaded.md.guid,
+            unzipDirectory=str(loaded.unzip_dir),
+            modelIdentifier=loaded.md.coSimulation.modelIdentifier,
+            instanceName=instance,
+        )
+        self.messages: list[tuple[int, str]] = []
+        self.callbacks = _shared_callbacks()
+        self.instantiated = False
+        # The per-step calls go straight to the library (fmpy's wrapper adds ~2 µs each);
+        # their status is checked by _check like fmpy does.
+        self.raw = {name: self.fmu._functions[name] for name in (
+            "fmi2DoStep", "fmi2SetReal", "fmi2GetReal", "fmi2SetInteger", "fmi2GetInteger",
+            "fmi2SetBoolean", "fmi2GetBoolean")}
+
+    def instantiate(self) -> None:
+        self.messages.clear()
+        _LOG_SINKS[self.instance] = self.messages  # one run at a time per process
+        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=True)
+        self.instantiated = True
+
+    def release(self) -> str | None:
+        """Terminate (when possible) and free the instance; returns a problem, if any."""
+        if not self.instantiated:
+            return None
+        problem = None
+        try:
+            self.fmu.terminate()
+        except Exception as exc:  # noqa: BLE001 - an FMU in error state may refuse
+            problem = f"{self.instance}: terminate failed: {exc}"
+        # fmi2FreeInstance only: fmpy's freeInstance() would also unload the library,
+        # which we keep loaded for the next run in this process.
+        self.fmu.fmi2FreeInstance(self.fmu.component)
+        self.fmu.component = None
+        self.instantiated = False
+        return problem
+
+    def last_error(self) -> str:
+        """The FMU's own error message (pythonfmu adds a generic "Fatal py exception")."""
+        errs = [m.strip() for s, m in self.messages if s >= 3]
+        own = [m for m in errs if not m.startswith("Fatal py exception")]
+        return (own or errs or [""])[0]
+
+
+def check_status(function: str, status: int) -> None:
+    """Raise like fmpy for an Error/Fatal (or illegal) status of a direct FMI call."""
+    if status > 1:
+        from fmpy.fmi1 import FMICallException
+
+        raise FMICallException(function=function, status=status)
+
+

@@ -1,0 +1,268 @@
+"""The whole `mil run`: expand the patterns, load and check every input, build the FMUs,
+plan the jobs (:func:`prepare`), run them and write the report (:func:`execute`)."""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+from mil.sim.jobs import ERROR, FAIL, PASS, Job
+from mil.sim.pool import run_jobs
+
+# --- the whole `mil run` ------------------------------------------------------------------
+
+
+@dataclass
+class RunSummary:
+    out_dir: Path
+    index_html: Path
+    results: list[dict]
+    interrupted: bool
+    input_errors: list[dict]
+    exit_code: int
+
+    def text(self) -> str:
+        n = len(self.results)
+        c = {s: sum(r["status"] == s for r in self.results) for s in (PASS, FAIL, ERROR)}
+        rate = f"{100 * c[PASS] / n:.1f} %" if n else "–"
+        head = "interrupted: " if self.interrupted else ""
+        extra = f", {len(self.input_errors)} bad input files" if self.input_errors else ""
+        lines = [f"{head}{n} runs: {c[PASS]} passed, {c[FAIL]} failed, {c[ERROR]} errors "
+                 f"(pass rate {rate}){extra}"]
+        systems = sorted({r["system"] for r in self.results})
+        if len(systems) > 1:
+            for name in systems:
+                rs = [r for r in self.results if r["system"] == name]
+                k = {s: sum(r["status"] == s for r in rs) for s in (PASS, FAIL, ERROR)}
+                lines.append(f"  {name}: {k[PASS]} passed, {k[FAIL]} failed, {k[ERROR]} errors "
+                             f"of {len(rs)}")
+        return "\n".join(lines)
+
+
+def expand_patterns(patterns: list[str]) -> list[Path]:
+    """Scenario files named by paths, folders (their *.yaml) or glob patterns, sorted."""
+    import glob
+
+    from mil.errors import InputError
+
+    files: list[Path] = []
+    for pat in patterns:
+        p = Path(pat)
+        if p.is_dir():
+            found = sorted(p.glob("*.yaml")) + sorted(p.glob("*.yml"))
+        elif any(ch in pat for ch in "*?["):
+            found = [Path(x) for x in sorted(glob.glob(pat)) if Path(x).is_file()]
+        else:
+            found = [p] if p.is_file() else []
+            if not found:
+                raise InputError("no such scenario file", file=pat)
+        if not found:
+            raise InputError("matches no scenario file", file=pat)
+        files += found
+    seen, out = set(), []
+    for f in files:
+        key = f.resolve()
+        if key not in seen:
+            seen.add(key)
+            out.append(f)
+    return out
+
+
+def _default_out_dir() -> Path:
+    from datetime import datetime, timezone
+
+    base = Path("reports") / datetime.now(timezone.utc).strftime("run-%Y%m%d-%H%M%S")
+    out, k = base, 2
+    while out.exists():
+        out, k = Path(f"{base}-{k}"), k + 1
+    return out
+
+
+@dataclass
+class Plan:
+    """Everything checked and ready: the jobs, the report's header, the output folder."""
+
+    jobs: list[Job]
+    info: object  # mil.report.RunInfo
+    out_dir: Path
+    input_errors: list[dict]
+
+
+def prepare(patterns: list[str], *, systems: list[str] | None = None,
+            out_dir: str | Path | None = None, fmu_dir: str | Path | None = None,
+            fmu_paths: Mapping[str, str | Path] | None = None, keep_going: bool = False,
+            command: list[str] | None = None) -> Plan:
+    """Load and check every input, build the FMUs the systems need, plan the jobs.
+
+    Nothing is written but the FMU build cache: malformed scenario or system files, unknown
+    systems and scenario references a system cannot resolve raise one ValidationError
+    listing every problem (exit code 2), unless ``keep_going`` (malformed scenario files
+    are then listed as input errors and the rest runs).
+    """
+    from mil.errors import Problem, ValidationError
+    from mil.report import RunInfo
+    from mil.scenario import load_scenarios
+    from mil.sim.fmu_cache import file_sha256
+    from mil.sim.master import CoSimulation, scenario_hash
+    from mil.sim.system import load_system, system_path
+    from mil.sim.wiring import FmuInterface
+
+    files = expand_patterns(patterns)
+    scenarios, errors = load_scenarios(files)
+    problems = [p for e in errors for p in e.problems]
+    by_name: dict[str, str] = {}
+    unique = []
+    for sc in scenarios:  # names key the report pages and the JUnit test cases
+        if sc.name in by_name:
+            problems.append(Problem(str(sc.path), "name", f"scenario name {sc.name!r} is "
+                                    f"also used by {by_name[sc.name]}", "unique names"))
+        else:
+            by_name[sc.name] = str(sc.path)
+            unique.append(sc)
+    scenarios = unique
+    input_errors = [{"file": p.file, "message": str(p)} for p in problems]
+
+    names = list(dict.fromkeys(systems)) if systems else sorted({s.controller for s in scenarios})
+    sys_problems: list[Problem] = []
+    parsed = {}
+    for name in names:
+        try:
+            parsed[name] = load_system(system_path(name))  # the document alone
+        except ValidationError as exc:
+            sys_problems += exc.problems
+        except Exception as exc:  # noqa: BLE001 - unknown system name, unreadable file
+            where = "--system" if systems else "controller"
+            sys_problems.append(Problem(str(name), where, str(exc)))
+    seen: dict[str, str] = {}
+    for s in parsed.values():
+        if s.name in seen:
+            sys_problems.append(Problem(str(s.path), "name", f"system name {s.name!r} is also "
+                                        f"used by {seen[s.name]}", "distinct system names"))
+        seen[s.name] = str(s.path)
+    if sys_problems or (problems and not keep_going):
+        raise ValidationError(problems + sys_problems)
+
+    if fmu_paths is None:
+        fmu_paths = _build_fmus(fmu_dir, {f.fmu for s in parsed.values()
+                                          for f in s.fmus.values()})
+    fmu_paths = {k: Path(v) for k, v in fmu_paths.items()}
+    interfaces = {n: FmuInterface.read(n, p) for n, p in fmu_paths.items()}
+    loaded = {}
+    for name, s in parsed.items():
+        try:
+            loaded[name] = load_system(s.path, interfaces)
+        except ValidationError as exc:
+            sys_problems += exc.problems
+    if sys_problems:
+        raise ValidationError(sys_problems)
+
+    # Bind every scenario to every system now: a reference the scenario cannot satisfy is
+    # bad input, found before anything is written.
+    cosims = {name: CoSimulation(s, fmu_paths) for name, s in loaded.items()}
+    pairs = [(sc, name) for sc in scenarios for name in (names if systems else [sc.controller])]
+    bind_problems: list[Problem] = []
+    for sc, name in pairs:
+        try:
+            cosims[name].bind(sc)
+        except ValidationError as exc:
+            bind_problems += exc.problems
+    if bind_problems:
+        raise ValidationError(bind_problems)
+
+    fmu_hashes = {n: file_sha256(p) for n, p in fmu_paths.items()}
+    needed = {name: sorted({f.fmu for f in s.fmus.values()}) for name, s in loaded.items()}
+    jobs = []
+    for k, (sc, name) in enumerate(pairs):
+        s = loaded[name]
+        jobs.append(Job(k, sc, scenario_hash(sc), s.name, str(s.path),
+                        Path(s.path).read_text(encoding="utf-8"),
+                        {n: str(fmu_paths[n]) for n in needed[name]},
+                        {n: fmu_hashes[n] for n in needed[name]}))
+    out = Path(out_dir) if out_dir else _default_out_dir()
+    used = sorted({n for ns in needed.values() for n in ns})
+    fmu_info = {n: {"path": str(fmu_paths[n]), "sha256": fmu_hashes[n]} for n in used}
+    predictor_meta = _predictor_meta(fmu_paths["predictor"]) if "predictor" in used else {}
+    if predictor_meta:
+        fmu_info["predictor"]["model"] = predictor_meta
+    info = RunInfo(
+        name=out.name, command=command or ["mil", "run", *map(str, patterns)],
+        systems={s.name: {"path": str(s.path), "sha256": file_sha256(Path(s.path)),
+                          "description": s.description} for s in loaded.values()},
+        fmus=fmu_info, seed=int(predictor_meta.get("seed", 0)),
+        input_errors=input_errors, planned=len(jobs))
+    return Plan(jobs, info, out, input_errors)
+
+
+def _predictor_meta(path: Path) -> dict:
+    """Provenance of the predictor's weights (resources/lstm/meta.json inside the FMU)."""
+    import json
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            meta = json.loads(z.read("resources/lstm/meta.json"))
+    except (KeyError, OSError, ValueError, zipfile.BadZipFile):
+        return {}
+    keep = ("architecture", "seed", "data_hash", "trained", "sample_time_s", "history")
+    return {k: meta[k] for k in keep if k in meta}
+
+
+def _build_fmus(out_dir: str | Path | None, names: set[str]) -> dict[str, Path]:
+    """Build (or reuse, cached by content hash) just the FMUs the systems use."""
+    from fmus import build
+
+    known = [n for n in build.FMU_NAMES if n in names]
+    results = build.build_all_results(None if out_dir is None else Path(out_dir), names=known)
+    return {r.name: r.path for r in results}
+
+
+def execute(plan: Plan, *, workers: int | None = None, scheduler: str | None = None,
+            progress: bool = True, report_interval_s: float = 2.0) -> RunSummary:
+    """Run a plan's jobs and write the report as they finish; the exit code of `mil run`."""
+    from mil.errors import EXIT_BAD_INPUT, EXIT_ERROR, EXIT_FAIL, EXIT_INTERRUPTED, EXIT_OK
+    from mil.report import ReportWriter
+
+    if scheduler:
+        _check_scheduler(scheduler)  # before anything is written
+    writer = ReportWriter(plan.out_dir, plan.info, interval_s=report_interval_s)
+    results, interrupted = run_jobs(plan.jobs, workers=workers, scheduler=scheduler,
+                                    on_result=writer.add, progress=progress)
+    index = writer.finish("interrupted" if interrupted else "complete")
+    statuses = {r["status"] for r in results}
+    if interrupted:
+        code = EXIT_INTERRUPTED
+    elif plan.input_errors:
+        code = EXIT_BAD_INPUT
+    elif ERROR in statuses:
+        code = EXIT_ERROR
+    elif FAIL in statuses:
+        code = EXIT_FAIL
+    else:
+        code = EXIT_OK
+    return RunSummary(plan.out_dir, index, results, interrupted, plan.input_errors, code)
+
+
+def _check_scheduler(address: str) -> None:
+    from distributed import Client
+
+    from mil.errors import InputError
+
+    try:
+        Client(address, timeout="10s").close()
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError(f"cannot reach the Dask scheduler at {address!r}: {exc}",
+                         field="--scheduler") from None
+
+
+def verify(patterns: list[str], *, systems: list[str] | None = None,
+           out_dir: str | Path | None = None, workers: int | None = None,
+           scheduler: str | None = None, fmu_dir: str | Path | None = None,
+           fmu_paths: Mapping[str, str | Path] | None = None, keep_going: bool = False,
+           progress: bool = True, command: list[str] | None = None,
+           report_interval_s: float = 2.0) -> RunSummary:
+    """Everything `mil run` does: :func:`prepare` (load, check, build), then :func:`execute`
+    (simulate, judge, report). Arguments map 1:1 to the command's options."""
+    plan = prepare(patterns, systems=systems, out_dir=out_dir, fmu_dir=fmu_dir,
+                   fmu_paths=fmu_paths, keep_going=keep_going, command=command)
+    return execute(plan, workers=workers, scheduler=scheduler, progress=progress,
+                   report_interval_s=report_interval_s)

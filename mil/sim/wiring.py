@@ -1,0 +1,230 @@
+"""FMU interfaces (from modelDescription.xml), the wiring check of a system against them,
+and the step order of its FMUs."""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from mil.errors import Problem
+
+if TYPE_CHECKING:
+    from mil.sim.system import System
+
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: str
+    causality: str  # input / output / parameter / local / calculatedParameter / independent
+    variability: str
+    type: str  # Real / Integer / Boolean / String / Enumeration
+    value_reference: int
+    start: object = None
+
+
+@dataclass
+class FmuInterface:
+    """What the wiring check and the master need to know of one FMU."""
+
+    name: str
+    path: Path
+    variables: dict[str, Variable]
+    #: output -> inputs it depends on directly (None: not declared, i.e. all inputs)
+    output_dependencies: dict[str, list[str] | None]
+
+    @classmethod
+    def read(cls, name: str, path: Path) -> FmuInterface:
+        from fmpy import read_model_description
+
+        md = read_model_description(str(path))
+        variables = {
+            v.name: Variable(v.name, v.causality, v.variability, v.type, v.valueReference,
+                             v.start)
+            for v in md.modelVariables
+        }
+        deps: dict[str, list[str] | None] = {}
+        for unknown in md.outputs:
+            d = unknown.dependencies
+            deps[unknown.variable.name] = None if d is None else [x.name for x in d]
+        for v in variables.values():  # outputs missing from ModelStructure: FMI default
+            if v.causality == "output":
+                deps.setdefault(v.name, None)
+        return cls(name, Path(path), variables, deps)
+
+
+# --- wiring check against the model descriptions ----------------------------------------
+
+_CONVERTIBLE = {  # destination type -> source types that may feed it
+    "Real": {"Real", "Integer"},
+    "Integer": {"Integer", "Enumeration"},
+    "Boolean": {"Boolean"},
+    "String": {"String"},
+    "Enumeration": {"Integer", "Enumeration"},
+}
+
+
+def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list[Problem]:
+    """Every problem of the wiring against the FMUs' model descriptions."""
+    file = str(system.path)
+    problems: list[Problem] = []
+
+    def bad(fld: str, msg: str, expected: str | None = None) -> None:
+        problems.append(Problem(file, fld, msg, expected))
+
+    iface: dict[str, FmuInterface] = {}
+    for inst, spec in system.fmus.items():
+        if spec.fmu not in interfaces:
+            bad(f"fmus.{inst}.fmu", f"no built FMU named {spec.fmu!r}",
+                f"one of {sorted(interfaces)}")
+        else:
+            iface[inst] = interfaces[spec.fmu]
+
+    def var(inst: str, name: str, fld: str) -> Variable | None:
+        if inst not in iface:
+            return None
+        v = iface[inst].variables.get(name)
+        if v is None:
+            near = [n for n in iface[inst].variables if n.split("_")[0] == name.split("_")[0]]
+            hint = f"e.g. {', '.join(sorted(near)[:5])}" if near else None
+            bad(fld, f"FMU {iface[inst].name!r} has no variable {name!r}", hint)
+        return v
+
+    for inst, spec in system.fmus.items():
+        for pname, value in spec.parameters.items():
+            fld = f"fmus.{inst}.parameters.{pname}"
+            v = var(inst, pname, fld)
+            if v is None:
+                continue
+            if v.causality not in ("parameter", "input"):
+                bad(fld, f"{inst}.{pname} has causality {v.causality!r} and cannot be set",
+                    "a parameter (or an input held constant)")
+            elif v.variability == "constant":
+                bad(fld, f"{inst}.{pname} is a constant")
+            if not value.is_ref:
+                msg = _literal_type_problem(value.literal, v.type)
+                if msg:
+                    bad(fld, msg, f"a {v.type} value")
+
+    fed: dict[tuple[str, str], str] = {}
+
+    def feed(inst: str, name: str, fld: str) -> None:
+        key = (inst, name)
+        if key in fed:
+            bad(fld, f"input {inst}.{name} is already fed by {fed[key]}", "one source per input")
+        else:
+            fed[key] = fld
+
+    for c in system.connections:
+        src = var(c.src_fmu, c.src_var, f"{c.field}.from")
+        dst = var(c.dst_fmu, c.dst_var, f"{c.field}.to")
+        if src is not None and src.causality != "output":
+            bad(f"{c.field}.from", f"{c.src_fmu}.{c.src_var} is not an output "
+                f"(causality {src.causality!r})", "an output")
+        if dst is not None:
+            if dst.causality != "input":
+                bad(f"{c.field}.to", f"{c.dst_fmu}.{c.dst_var} is not an input "
+                    f"(causality {dst.causality!r})", "an input")
+            else:
+                feed(c.dst_fmu, c.dst_var, f"{c.field}.to")
+        if src is not None and dst is not None and src.type not in _CONVERTIBLE.get(dst.type, ()):
+            bad(c.field, f"type mismatch: {c.src_fmu}.{c.src_var} is {src.type}, "
+                f"{c.dst_fmu}.{c.dst_var} is {dst.type}", f"a {dst.type} output")
+
+    for b in system.inputs:
+        dst = var(b.dst_fmu, b.dst_var, f"{b.field}.to")
+        if dst is None:
+            continue
+        if dst.causality != "input":
+            bad(f"{b.field}.to", f"{b.dst_fmu}.{b.dst_var} is not an input "
+                f"(causality {dst.causality!r})", "an input")
+            continue
+        feed(b.dst_fmu, b.dst_var, f"{b.field}.to")
+        if not b.value.is_ref:
+            msg = _literal_type_problem(b.value.literal, dst.type)
+            if msg:
+                bad(f"{b.field}.value", msg, f"a {dst.type} value")
+
+    for inst, spec in system.fmus.items():
+        for pname in spec.parameters:
+            v = iface.get(inst) and iface[inst].variables.get(pname)
+            if v and v.causality == "input":
+                feed(inst, pname, f"fmus.{inst}.parameters.{pname}")
+
+    for inst in iface:
+        loose = [v.name for v in iface[inst].variables.values()
+                 if v.causality == "input" and (inst, v.name) not in fed]
+        if loose:
+            shown = ", ".join(f"{inst}.{n}" for n in loose[:6])
+            more = f" and {len(loose) - 6} more" if len(loose) > 6 else ""
+            bad(f"fmus.{inst}", f"input{'s' if len(loose) > 1 else ''} {shown}{more} "
+                f"{'are' if len(loose) > 1 else 'is'} not connected",
+                "a connection, an inputs entry or a constant under parameters")
+
+    for key, src in system.signals.items():
+        inst, name = src.split(".", 1)
+        if inst == "scenario":
+            continue
+        v = var(inst, name, f"signals.{key}")
+        if v is not None and v.causality not in ("output", "input", "parameter", "local"):
+            bad(f"signals.{key}", f"{src} cannot be recorded (causality {v.causality!r})")
+    return problems
+
+
+def _literal_type_problem(value: object, fmi_type: str) -> str | None:
+    if fmi_type == "Boolean":
+        if isinstance(value, bool) or value in (0, 1):
+            return None
+        return f"expected true/false, got {value!r}"
+    if fmi_type in ("Integer", "Enumeration"):
+        if isinstance(value, int) and not isinstance(value, bool):
+            return None
+        return f"expected an integer, got {value!r}"
+    if fmi_type == "Real":
+        if isinstance(value, int | float) and not isinstance(value, bool):
+            return None
+        return f"expected a number, got {value!r}"
+    if fmi_type == "String":
+        return None if isinstance(value, str) else f"expected a string, got {value!r}"
+    return None
+
+
+def step_order(system: System, interfaces: Mapping[str, FmuInterface]) -> list[str]:
+    """Order in which the master exchanges values at a communication point.
+
+    At each communication point the master sets an FMU's inputs and then reads its outputs;
+    an output with *direct feedthrough* (its ModelStructure ``dependencies`` name the input;
+    undeclared means every input, the FMI default) is only right once the FMU feeding that
+    input has been read. So FMU B comes after FMU A when an output of A feeds an input of B
+    that some output of B depends on directly. Outputs computed in ``doStep`` only (empty
+    dependencies, e.g. the controller's command) impose no order. The order is topological
+    (ties: declaration order); an algebraic loop is broken at the FMU declared first in it,
+    which then reads its loop inputs as they were at the previous communication point
+    (Gauss–Seidel style).
+    """
+    if system.order:
+        return list(system.order)
+    insts = list(system.fmus)
+    edges: dict[str, set[str]] = {i: set() for i in insts}  # src -> {dst}
+    for c in system.connections:
+        deps = interfaces[system.fmus[c.dst_fmu].fmu].output_dependencies
+        feeds_through = any(d is None or c.dst_var in d for d in deps.values())
+        if feeds_through and c.src_fmu != c.dst_fmu:
+            edges[c.src_fmu].add(c.dst_fmu)
+    indeg = {i: 0 for i in insts}
+    for src in insts:
+        for dst in edges[src]:
+            indeg[dst] += 1
+    order: list[str] = []
+    remaining = list(insts)
+    while remaining:
+        ready = [i for i in remaining if indeg[i] == 0]
+        pick = ready[0] if ready else remaining[0]  # loop: break at the first declared
+        order.append(pick)
+        remaining.remove(pick)
+        for dst in edges[pick]:
+            indeg[dst] -= 1
+        if not ready:  # its loop inputs come from the previous communication point
+            indeg[pick] = 0
+    return order
