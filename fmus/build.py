@@ -25,7 +25,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT_DIR = HERE.parent / "build" / "fmus"
 DEFAULT_PREDICTOR_RESOURCES = HERE / "predictor" / "resources"
-FMU_NAMES = ("plant", "predictor", "controller")
+FMU_NAMES = ("plant", "predictor", "controller", "driver")
 PREDICTOR_RESOURCE_FILES = ("weights.npz", "meta.json")
 
 # pythonfmu options written into the model description's <CoSimulation> element

@@ -50,6 +50,15 @@ criteria:
   time_gap_recovery_s:
     threshold: 10.0
     time_gap_s: 0.8
+  un_r157_avoidable: {}
+  iso15622_decel_mps2: {}
+  iso15622_neg_jerk_mps3: {}
+  iso15622_accel_mps2: {}
+  tet_s:
+    threshold: 1.0
+    ttc_s: 1.5
+  drac_mps2:
+    threshold: 5.0
   max_decel_mps2:
     threshold: 3.5
   max_accel_mps2:
@@ -59,4 +68,3 @@ criteria:
     window_s: 1.0
   human_rmse_mps2:
     threshold: 1.0
-  un_r157_avoidable: {}

@@ -46,13 +46,18 @@ def default_criteria(event: pd.Series) -> dict[str, dict[str, float]]:
         # must not make it much worse.
         "min_thw_s": {"threshold": _floor(min(0.5, 0.5 * float(event["thw_at_cutin_s"])))},
         "time_gap_recovery_s": {"threshold": 10.0, "time_gap_s": 0.8},  # ISO 15622 tau_min
-        "max_decel_mps2": {"threshold": 3.5},  # ISO 15622 ACC deceleration limit
-        "max_accel_mps2": {"threshold": 2.0},  # ISO 15622 above 20 m/s
-        # ISO 15622's 2.5 m/s^3 (1 s average) is the comfort bound of normal operation; an
-        # aggressive cut-in is the exception, held to twice that.
+        "un_r157_avoidable": {},
+        # ISO 15622 limits (speed dependent, averaged; docs/criteria.md)
+        "iso15622_decel_mps2": {},
+        "iso15622_neg_jerk_mps3": {},
+        "iso15622_accel_mps2": {},
+        # advisory metrics: surrogate safety measures, comfort, human-likeness
+        "tet_s": {"threshold": 1.0, "ttc_s": 1.5},
+        "drac_mps2": {"threshold": 5.0},
+        "max_decel_mps2": {"threshold": 3.5},
+        "max_accel_mps2": {"threshold": 2.0},
         "max_jerk_mps3": {"threshold": 5.0, "window_s": 1.0},
         "human_rmse_mps2": {"threshold": 1.0},
-        "un_r157_avoidable": {},
     }
 
 
@@ -73,11 +78,32 @@ def _replay(idx: TrackIndex, cols: dict[str, np.ndarray], vid: int, frames: np.n
         "v": v,
         "a": np.where(dt_s == 0, cols["a_mps2"][rows], 0.0),
         "in_lane": (idx.lane[rows] == lane).astype(int),
+        "recorded": (dt_s == 0).astype(int),
     }
     t0 = frames[0]
     after = (last - t0) / fps if frames[-1] > last else None
     before = (first - t0) / fps if frames[0] < first else None
     return out, after, before
+
+
+def _pv_intrusion_m(idx: TrackIndex, lateral: dict[str, np.ndarray], sv: int, pv: int,
+                    frames: np.ndarray, lane_change_frame: int) -> np.ndarray:
+    """How far the PV's body reaches across the marking into the SV's lane [m] (< 0: the
+    distance of its near side from the marking), per frame; held beyond the PV's track.
+
+    The marking is where the PV's centre crosses it: midway between its lateral positions at
+    the frames before and at the lane change (its laneId changes there), so no lane-marking
+    geometry is needed; the side is that of the SV.
+    """
+    first, last = (int(a[0]) for a in idx.span(np.array([pv])))
+    rows, _ = idx.rows(np.full(frames.shape, pv), np.clip(frames, first, last))
+    y, w = lateral["y_m"][rows], lateral["width_m"][rows]
+    at = np.clip(np.array([lane_change_frame - 1, lane_change_frame]), first, last)
+    r_lc, _ = idx.rows(np.array([pv, pv]), at)
+    y_mark = float(np.mean(lateral["y_m"][r_lc]))
+    r_sv, _ = idx.rows(np.array([sv]), np.array([lane_change_frame]))
+    side = 1.0 if lateral["y_m"][r_sv[0]] >= y_mark else -1.0
+    return side * (y - y_mark) + 0.5 * w
 
 
 def _length_m(idx: TrackIndex, cols: dict[str, np.ndarray], vid: int) -> float:
@@ -94,6 +120,7 @@ def cutin_scenario(recording, event: pd.Series, options: ScenarioOptions | None 
     idx = index or TrackIndex(tr)
     fps = float(recording.frame_rate_hz)
     cols = {c: tr[c].to_numpy() for c in ("x_m", "v_mps", "a_mps2", "length_m")}
+    lateral = {c: tr[c].to_numpy() for c in ("y_m", "width_m") if c in tr.columns}
     sv, pv, f = int(event["sv_id"]), int(event["pv_id"]), int(event["lane_change_frame"])
     leader = int(event["leader_id"])
     r_sv, _ = idx.rows(np.array([sv]), np.array([f]))
@@ -129,6 +156,10 @@ def cutin_scenario(recording, event: pd.Series, options: ScenarioOptions | None 
         "pv_x_m": p["x"], "pv_v_mps": p["v"], "pv_in_lane": p["in_lane"],
         "sv_x_m": s["x"], "sv_v_mps": s["v"], "sv_a_mps2": s["a"],
     })
+    # human-likeness is judged on recorded frames of the SV in its lane only
+    traj["sv_recorded"] = s["recorded"] * (frames <= sv_leaves)
+    if len(lateral) == 2:
+        traj["pv_intrusion_m"] = np.round(_pv_intrusion_m(idx, lateral, sv, pv, frames, f), 4)
     lc_t = (f - start) / fps
     desc = (
         f"Aggressive cut-in ({opt.source_kind} recording {int(event['recording_id'])}): "

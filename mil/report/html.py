@@ -6,7 +6,7 @@ message from a scenario or an FMU is HTML-escaped, and the embedded JSON cannot 
 ``<script>`` element. ``junit.xml`` follows the Ant/Jenkins JUnit schema
 (tests/data/junit.xsd): one ``testsuite`` per system, one ``testcase`` per scenario ×
 criterion, ``failure`` for FAIL and ``error`` for ERROR. ``results.json`` (schema
-``mil.results/1``) has every verdict and metric and the provenance (versions, FMU, system
+``mil.results/2``) has every verdict and metric and the provenance (versions, FMU, system
 and scenario hashes, seed).
 """
 from __future__ import annotations
@@ -39,6 +39,62 @@ def _template(name: str) -> str:
     return resources.files("mil.report").joinpath("templates", name).read_text(encoding="utf-8")
 
 
+
+
+_RANK_NOTE = ("Ranked by safety first: collisions, then failures the UN R157 careful and "
+              "competent human driver avoids (CCHD-avoidable), then required failures, errors, "
+              "and the median minimum TTC; advisory criteria (warnings) do not rank.")
+
+
+def _ranking_table(by_system: dict) -> str:
+    rows = []
+    cols = ("min_ttc_s", "min_gap_m", "tet_s", "drac_mps2", "human_rmse_mps2")
+    for name in sorted(by_system, key=lambda n: by_system[n]["rank"]):
+        st = by_system[name]
+        pr = "–" if st["pass_rate"] is None else f"{100 * st['pass_rate']:.1f} %"
+        cells = "".join(f'<td class="num">{_esc(format_number(st["median"].get(m)))}</td>'
+                        for m in cols)
+        rows.append(f'<tr><td class="num">{st["rank"]}</td><td>{_esc(name)}</td>'
+                    f'<td class="num">{st["total"]}</td><td class="num">{st["collisions"]}</td>'
+                    f'<td class="num">{st["cchd_avoidable_failures"]}</td>'
+                    f'<td class="num">{st["required_failures"]}</td>'
+                    f'<td class="num">{st[ERROR]}</td><td class="num">{st["warnings"]}</td>'
+                    f'<td class="num">{_esc(pr)}</td>{cells}</tr>')
+    head = ("<th>rank</th><th>system</th><th>runs</th><th>collisions</th>"
+            "<th>CCHD-avoidable failures</th><th>required failures (FAIL)</th><th>errors</th>"
+            "<th>runs with warnings</th><th>pass rate</th>"
+            + "".join(f"<th>median {_esc(m)}</th>" for m in cols))
+    return (f'<p class="hint">{_esc(_RANK_NOTE)}</p><table class="sortable"><thead><tr>'
+            f'{head}</tr></thead><tbody>{"".join(rows)}</tbody></table>')
+
+
+def _pairs_table(pairs: list[dict]) -> str:
+    """Per pair: mean paired difference a − b with its bootstrap 95 % CI, McNemar p."""
+    rows = []
+    for p in pairs:
+        cells = []
+        for m in ("min_ttc_s", "min_gap_m", "human_rmse_mps2"):
+            d = p["metrics"].get(m)
+            if d is None:
+                cells.append("<td>–</td>")
+                continue
+            lo, hi = d["ci95"]
+            fav = f" → {d['favours']}" if d["favours"] else ""
+            cells.append(f'<td class="num">{d["mean_diff"]:+.3f} [{lo:+.3f}, {hi:+.3f}]'
+                         f"{_esc(fav)}</td>")
+        f, c = p["fail_only"], p["collision_only"]
+        rows.append(f"<tr><td>{_esc(p['a'])}</td><td>{_esc(p['b'])}</td>"
+                    f'<td class="num">{p["scenarios"]}</td>' + "".join(cells)
+                    + f'<td class="num">{f[p["a"]]} / {f[p["b"]]} (p = {f["mcnemar_p"]:.3g})</td>'
+                    f'<td class="num">{c[p["a"]]} / {c[p["b"]]} (p = {c["mcnemar_p"]:.3g})</td>'
+                    "</tr>")
+    return ('<h3>Paired differences (a − b per scenario, bootstrap 95 % CI over scenarios; '
+            'McNemar exact test on discordant verdicts)</h3><p class="hint">min TTC capped at '
+            '10 s; "→ x": the CI excludes 0 in favour of x.</p><table class="sortable">'
+            "<thead><tr><th>a</th><th>b</th><th>scenarios</th><th>Δ min TTC [s]</th>"
+            "<th>Δ min gap [m]</th><th>Δ human RMSE [m/s²]</th><th>FAIL only a / only b</th>"
+            "<th>collision only a / only b</th></tr></thead><tbody>"
+            + "".join(rows) + "</tbody></table>")
 
 
 def _badge(status: str) -> str:
@@ -97,25 +153,8 @@ def index_html(info: RunInfo, results: list[dict], state: str) -> str:
     systems = sorted(s["by_system"])
     if len(systems) > 1:
         parts.append('<section id="comparison"><h2>Comparison across systems</h2>')
-        parts.append('<table class="sortable"><thead><tr><th>system</th><th>runs</th>'
-                     '<th>pass</th><th>fail</th><th>error</th><th>pass rate</th>'
-                     + "".join(f"<th>median {_esc(m)}</th>" for m in KEY_METRICS[:4])
-                     + "</tr></thead><tbody>")
-        for name in systems:
-            st = s["by_system"][name]
-            rs = [r for r in results if r["system"] == name]
-            cells = []
-            for m in KEY_METRICS[:4]:
-                vals = sorted(_float(r["metrics"].get(m)) for r in rs
-                              if r["metrics"].get(m) is not None)
-                med = vals[len(vals) // 2] if vals else None
-                cells.append(f'<td class="num">{_esc(format_number(med))}</td>')
-            pr = "–" if st["pass_rate"] is None else f"{100 * st['pass_rate']:.1f} %"
-            parts.append(f"<tr><td>{_esc(name)}</td><td class=\"num\">{st['total']}</td>"
-                         f"<td class=\"num\">{st[PASS]}</td><td class=\"num\">{st[FAIL]}</td>"
-                         f"<td class=\"num\">{st[ERROR]}</td><td class=\"num\">{_esc(pr)}</td>"
-                         + "".join(cells) + "</tr>")
-        parts.append("</tbody></table>")
+        parts.append(_ranking_table(s["by_system"]))
+        parts.append(_pairs_table(s["pairs"]))
         scen = sorted({r["scenario"] for r in results})
         by = {(r["scenario"], r["system"]): r for r in results}
         parts.append('<table class="sortable"><thead><tr><th>scenario</th>'

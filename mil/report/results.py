@@ -1,6 +1,8 @@
-"""Machine-readable outputs of a run: ``results.json`` (schema ``mil.results/1``) and
+"""Machine-readable outputs of a run: ``results.json`` (schema ``mil.results/2``) and
 ``junit.xml`` (Ant/Jenkins JUnit schema, tests/data/junit.xsd: one ``testsuite`` per system,
-one ``testcase`` per scenario × criterion, ``failure`` for FAIL, ``error`` for ERROR)."""
+one ``testcase`` per scenario × criterion, ``failure`` for a FAIL of a required criterion,
+``error`` for a required criterion not judged; a failed or unjudged advisory criterion is
+a passing testcase listed as a WARNING in the suite's ``system-out``)."""
 from __future__ import annotations
 
 import json
@@ -14,13 +16,14 @@ from pathlib import Path
 from xml.etree import ElementTree as ET
 
 import mil
+from mil.criteria import ADVISORY, ERROR, FAIL, PASS  # noqa: F401 (re-exported to html)
 from mil.report.names import atomic_write, format_number
+from mil.report.ranking import all_pairs, system_table
 
-RESULTS_SCHEMA = "mil.results/1"
-PASS, FAIL, ERROR = "PASS", "FAIL", "ERROR"
+RESULTS_SCHEMA = "mil.results/2"
 
 #: Key metrics shown in the tables (criterion names, mil.criteria).
-KEY_METRICS = ("min_gap_m", "min_ttc_s", "min_thw_s", "max_decel_mps2", "max_jerk_mps3",
+KEY_METRICS = ("min_gap_m", "min_ttc_s", "min_thw_s", "tet_s", "drac_mps2",
                "time_gap_recovery_s", "human_rmse_mps2")
 
 @dataclass
@@ -57,24 +60,23 @@ def provenance(info: RunInfo) -> dict:
 
 
 def summarize(results: list[dict]) -> dict:
+    """Counts, the safety-first ranking per system and the paired statistics per pair of
+    systems (mil.report.ranking)."""
     counts = Counter(r["status"] for r in results)
     total = len(results)
-    by_system: dict[str, dict] = {}
-    for r in results:
-        s = by_system.setdefault(r["system"], {"total": 0, PASS: 0, FAIL: 0, ERROR: 0})
-        s["total"] += 1
-        s[r["status"]] += 1
-    for s in by_system.values():
-        s["pass_rate"] = round(s[PASS] / s["total"], 6) if s["total"] else None
     by_criterion: dict[str, dict] = {}
     for r in results:
         for v in r["verdicts"]:
-            c = by_criterion.setdefault(v["name"], {PASS: 0, FAIL: 0, ERROR: 0})
+            c = by_criterion.setdefault(v["name"], {PASS: 0, FAIL: 0, ERROR: 0,
+                                                    "severity": v.get("severity")})
             c[v["status"]] += 1
     return {
         "total": total, "pass": counts[PASS], "fail": counts[FAIL], "error": counts[ERROR],
         "pass_rate": round(counts[PASS] / total, 6) if total else None,
-        "by_system": by_system, "by_criterion": by_criterion,
+        "collisions": sum(r.get("collision") is not None for r in results),
+        "warnings": sum(bool(r.get("warnings")) for r in results),
+        "by_system": system_table(results), "by_criterion": by_criterion,
+        "pairs": all_pairs(results),
     }
 
 
@@ -82,7 +84,8 @@ def summarize(results: list[dict]) -> dict:
 
 
 def results_document(info: RunInfo, results: list[dict], state: str) -> dict:
-    keep = ("scenario", "system", "status", "message", "scenario_file", "scenario_hash",
+    keep = ("scenario", "system", "status", "message", "warnings", "collision",
+            "scenario_file", "scenario_hash",
             "description", "verdicts", "metrics", "steps", "simulated_s", "wall_s",
             "cpu_s", "sim_wall_s", "worker_pid", "trace_csv")
     return {
@@ -130,8 +133,9 @@ def junit_document(info: RunInfo, results: list[dict]) -> ET.Element:
             per = r["wall_s"] / max(len(r["verdicts"]), 1)
             for v in r["verdicts"]:
                 cases.append((r, v, per))
-                n_fail += v["status"] == FAIL
-                n_err += v["status"] == ERROR
+                required = v.get("severity") != ADVISORY
+                n_fail += required and v["status"] == FAIL
+                n_err += required and v["status"] == ERROR
         suite = ET.SubElement(root, "testsuite", {
             "name": f"mil.{system}", "timestamp": stamp, "hostname": host,
             "tests": str(len(cases)), "failures": str(n_fail), "errors": str(n_err),
@@ -150,7 +154,9 @@ def junit_document(info: RunInfo, results: list[dict]) -> ET.Element:
                 "time": f"{per:.4f}"})
             text = (f"value {format_number(v['value'])} {v['unit']}, required {v['comparison']} "
                     f"{format_number(v['threshold'])}. {v['message']}").strip()
-            if v["status"] == FAIL:
+            if v.get("severity") == ADVISORY:
+                pass  # a warning, listed in system-out below; it does not fail the run
+            elif v["status"] == FAIL:
                 el = ET.SubElement(case, "failure", {"message": text, "type": "CriterionFailed"})
                 el.text = text
             elif v["status"] == ERROR:
@@ -158,8 +164,13 @@ def junit_document(info: RunInfo, results: list[dict]) -> ET.Element:
                                                    "type": "SimulationError"})
                 el.text = "\n".join([r["message"], *r.get("log", [])[-20:]])
         out = ET.SubElement(suite, "system-out")
-        out.text = "\n".join(f"{r['scenario']}: {r['status']} {r['message']}".strip()
-                             for r in rs)
+        lines = [f"{r['scenario']}: {r['status']} {r['message']}".strip() for r in rs]
+        lines += [f"WARNING {r['scenario']}: {v['name']} {v['status']} (advisory) "
+                  f"value {format_number(v['value'])} {v['unit']}, required {v['comparison']} "
+                  f"{format_number(v['threshold'])}. {v['message']}".strip()
+                  for r in rs for v in r["verdicts"]
+                  if v.get("severity") == ADVISORY and v["status"] != PASS]
+        out.text = "\n".join(lines)
         ET.SubElement(suite, "system-err").text = ""
     for k, err in enumerate(info.input_errors, start=len(systems)):  # unreadable files
         suite = ET.SubElement(root, "testsuite", {

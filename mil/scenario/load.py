@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from mil.criteria import SEVERITIES, SEVERITY_KEY
 from mil.errors import Problem, ValidationError
 from mil.scenario.model import (
     _CONTROLLER_RE,
@@ -276,11 +277,17 @@ def _check_document(doc: Any, ck: _Checker) -> dict[str, Any]:
                 ck.add(where, f"is {_kind(params)}",
                        "a mapping " + ("{}" if not required else "{threshold: number}"))
                 continue
-            values: dict[str, float] = {}
+            values: dict[str, float | str] = {}
+            severity = params.get(SEVERITY_KEY)
+            if severity is not None:
+                if severity in SEVERITIES:
+                    values[SEVERITY_KEY] = severity
+                else:
+                    ck.add(f"{where}.{SEVERITY_KEY}", f"is {severity!r}", " or ".join(SEVERITIES))
             for key in params:
-                if key not in required + optional:
+                if key != SEVERITY_KEY and key not in required + optional:
                     ck.add(f"{where}.{key}", "is not a parameter of this criterion",
-                           ", ".join(required + optional) or "no parameters")
+                           ", ".join((*required, *optional, SEVERITY_KEY)))
             for key in required + optional:
                 v = ck.number(params, key, f"{where}.{key}", lo=0.0, required=key in required)
                 if v is not None:

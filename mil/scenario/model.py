@@ -13,6 +13,8 @@ from typing import Any
 
 import pandas as pd
 
+from mil.criteria import criteria_parameters
+
 SCHEMA = "mil.scenario/1"
 
 #: Trajectory CSV columns, in the order the writer puts them.
@@ -31,20 +33,9 @@ TRAJECTORY_COLUMNS = (
 _IN_LANE_COLUMNS = ("leader_in_lane", "pv_in_lane")
 _SPEED_COLUMNS = ("leader_v_mps", "pv_v_mps", "sv_v_mps")
 
-#: Criterion name -> (required parameters, optional parameters). mil.criteria implements
-#: exactly these (docs/scenario.md says what each one measures).
-KNOWN_CRITERIA: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "no_collision": ((), ()),
-    "min_ttc_s": (("threshold",), ()),
-    "min_gap_m": (("threshold",), ()),
-    "min_thw_s": (("threshold",), ()),
-    "time_gap_recovery_s": (("threshold", "time_gap_s"), ()),
-    "max_decel_mps2": (("threshold",), ()),
-    "max_accel_mps2": (("threshold",), ()),
-    "max_jerk_mps3": (("threshold",), ("window_s",)),
-    "human_rmse_mps2": (("threshold",), ()),
-    "un_r157_avoidable": ((), ()),
-}
+#: Criterion name -> (required parameters, optional parameters), from the one registry
+#: (mil.criteria.CRITERIA); every criterion also takes ``severity: required | advisory``.
+KNOWN_CRITERIA: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = criteria_parameters()
 
 SOURCE_KINDS = ("synthetic", "highd")
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
@@ -104,7 +95,7 @@ class Scenario:
     trajectory_file: str  # relative to the YAML file
     leader: ReplayedVehicle | None
     pv: ReplayedVehicle
-    criteria: dict[str, dict[str, float]]
+    criteria: dict[str, dict[str, float | str]]  # severity: a string
     trajectory: pd.DataFrame
     cutin: dict[str, float] = field(default_factory=dict)
     schema: str = SCHEMA
@@ -153,7 +144,7 @@ class Scenario:
                     "pv": {"id": int(self.pv.id), "length_m": _f(self.pv.length_m)},
                 },
                 "criteria": {
-                    name: {k: _f(v) for k, v in params.items()}
+                    name: {k: v if isinstance(v, str) else _f(v) for k, v in params.items()}
                     for name, params in self.criteria.items()
                 },
             }

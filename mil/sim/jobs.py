@@ -17,12 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
+from mil.criteria.base import ERROR, FAIL, PASS, REQUIRED, run_status  # noqa: F401 (re-export)
+
 #: Signals kept for the per-scenario plots (canonical names, mil.criteria.SIGNALS).
 PLOT_SIGNALS = ("t_s", "gap_m", "pv_d_m", "v_mps", "v_human_mps", "pv_v_mps", "leader_v_mps",
                 "a_mps2", "a_cmd_mps2", "a_pred_mps2", "a_human_mps2", "ttc_s", "thw_s",
                 "has_target", "pv_in_lane", "collision")
 
-PASS, FAIL, ERROR = "PASS", "FAIL", "ERROR"
 
 
 @dataclass
@@ -114,6 +115,7 @@ def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict | None:
         res = cosim.run(sc)
     except Exception as exc:  # noqa: BLE001 - whatever broke, this job is an ERROR
         return {**base, "status": ERROR, "message": f"{type(exc).__name__}: {exc}",
+                "warnings": [], "collision": None,
                 "verdicts": [_error_verdict(n, "not judged: the run did not start")
                              for n in sc.criteria],
                 "metrics": {}, "series": {}, "log": traceback.format_exc().splitlines()[-20:],
@@ -122,20 +124,25 @@ def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict | None:
     if res.status == "interrupted":
         return None  # unfinished: not a result
     trace = Trace(_with_scenario_signals(res.signals, sc, len(res.t_s)), float(sc.step_size_s),
-                  float(sc.source.lane_change_time_s))
+                  float(sc.source.lane_change_time_s), _scene(sc))
+    warnings: list[str] = []
     if res.status == "ok":
         verdicts = [v.to_dict() for v in evaluate(trace, sc.criteria)]
-        statuses = {v["status"] for v in verdicts}
-        status = ERROR if ERROR in statuses else FAIL if FAIL in statuses else PASS
-        message = "; ".join(_verdict_text(v) for v in verdicts if v["status"] != PASS)
+        status, warnings = run_status(verdicts)
+        message = "; ".join(_verdict_text(v) for v in verdicts
+                            if v["status"] != PASS and v["severity"] == REQUIRED)
     else:
         verdicts = [_error_verdict(n, f"not judged: {res.message}") for n in sc.criteria]
         status, message = ERROR, res.message
     metrics = {v["name"]: v["value"] for v in verdicts if v["status"] != ERROR}
+    contact = trace.collision_facts()
     return {
         **base,
         "status": status,
         "message": message,
+        "warnings": warnings,
+        "collision": None if contact is None else {"t_s": contact[0],
+                                                   "impact_speed_mps": contact[1]},
         "verdicts": verdicts,
         "metrics": metrics,
         "series": _series_for_plot(trace.signals),
@@ -161,8 +168,18 @@ def _verdict_text(v: dict) -> str:
 
 
 def _error_verdict(name: str, message: str) -> dict:
-    return {"name": name, "status": ERROR, "value": None, "threshold": None,
-            "comparison": "", "unit": "", "message": message}
+    from mil.criteria import CRITERIA
+
+    severity = CRITERIA[name].severity if name in CRITERIA else REQUIRED
+    return {"name": name, "status": ERROR, "severity": severity, "value": None,
+            "threshold": None, "comparison": "", "unit": "", "message": message}
+
+
+def _scene(sc) -> dict[str, float]:
+    """The scenario scalars reference drivers need (mil.criteria.Trace.scene)."""
+    return {"sv_x0_m": sc.sv.x0_m, "sv_v0_mps": sc.sv.v0_mps, "sv_a0_mps2": sc.sv.a0_mps2,
+            "sv_length_m": sc.sv.length_m, "pv_length_m": sc.pv.length_m,
+            "leader_length_m": sc.leader.length_m if sc.leader is not None else 4.5}
 
 
 def _with_scenario_signals(signals: Mapping[str, np.ndarray], sc, rows: int) -> dict:
@@ -170,7 +187,9 @@ def _with_scenario_signals(signals: Mapping[str, np.ndarray], sc, rows: int) -> 
     traj = sc.trajectory
     for name, col in (("leader_v_mps", "leader_v_mps"), ("pv_v_mps", "pv_v_mps"),
                       ("pv_in_lane", "pv_in_lane"), ("a_human_mps2", "sv_a_mps2"),
-                      ("v_human_mps", "sv_v_mps")):
+                      ("v_human_mps", "sv_v_mps"), ("pv_x_m", "pv_x_m"),
+                      ("leader_x_m", "leader_x_m"), ("leader_in_lane", "leader_in_lane"),
+                      ("pv_intrusion_m", "pv_intrusion_m"), ("sv_recorded", "sv_recorded")):
         if name not in out and col in traj.columns:
             out[name] = traj[col].to_numpy(dtype=float)[:rows]
     return out
@@ -201,7 +220,7 @@ def crash_result(job: Job, message: str) -> dict:
         "description": sc.description,
         "lane_change_time_s": float(sc.source.lane_change_time_s),
         "duration_s": float(sc.duration_s), "step_size_s": float(sc.step_size_s),
-        "status": ERROR, "message": message,
+        "status": ERROR, "message": message, "warnings": [], "collision": None,
         "verdicts": [_error_verdict(n, f"not judged: {message}") for n in sc.criteria],
         "metrics": {}, "series": {}, "log": [], "wall_s": 0.0, "sim_wall_s": 0.0,
         "steps": 0, "simulated_s": 0.0, "worker_pid": None,

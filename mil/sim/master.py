@@ -13,7 +13,8 @@ co-simulation whose communication points resolve direct feedthrough in dependenc
    inputs at t_k; outputs computed in ``doStep`` (the controller's command, the predictor's
    prediction) are those of the step that ended at t_k — one communication step of
    latency, like an ECU cycle. Every output is recorded at t_k.
-3. Every FMU does ``doStep(t_k, h)`` from those inputs; k += 1; back to 2 until t_N.
+3. Every FMU does ``doStep(t_k, h)`` from those inputs; k += 1; back to 2 until t_N, or
+   until the system's ``collision`` signal is set (a collision ends the run).
 4. Every instance is terminated and freed, also after an error.
 
 An FMU call returning Error/Fatal, or a NaN output, ends the run with status ``error`` and
@@ -285,6 +286,8 @@ class _Binding:
             except (TypeError, ValueError):
                 vec[i] = 1.0 if str(start).lower() == "true" else 0.0
         status, message, steps = "ok", "", 0
+        # a collision ends the run: nothing after the contact is simulated or judged
+        contact_slot = slot_of.get(system.signals.get("collision", ""))
         current = "initialisation"
 
         def exchange(k: int) -> None:
@@ -323,6 +326,9 @@ class _Binding:
                     check_status("fmi2DoStep", s.raw["fmi2DoStep"](s.fmu.component, t_k, self.h, 1))
                 steps = k + 1
                 exchange(k + 1)
+                if contact_slot is not None and vec[contact_slot] > 0.5:
+                    message = f"the run ends at the collision at t = {steps * self.h:.2f} s"
+                    break
         except _NanOutput as exc:
             status, message = "error", str(exc)
         except _Interrupted as exc:
@@ -341,7 +347,7 @@ class _Binding:
                     status, message = "error", problem
         log = [f"{inst}: [{FMI_STATUS[min(st, 5)]}] {m.strip()}"
                for inst in order for st, m in slaves[inst].messages if m.strip()]
-        rows = n + 1 if status == "ok" else steps + 1  # an error row may be partial
+        rows = steps + 1  # an error row may be partial; a collision ends the run early
         t_s = np.arange(n + 1) * self.h
         outputs = {name: record[:rows, i].copy() for i, name in enumerate(out_names)}
         t_s = t_s[:rows]

@@ -1,8 +1,10 @@
 schema: mil.system/1
 name: lstm
 description: >-
-  LSTM-based ACC as in the study: the predictor's next-frame acceleration (a_pred_next,
-  0.04 s ahead) is applied directly as the plant's command, no MPC.
+  LSTM-based ACC without an MPC: the predictor's acceleration at the plant's actuator lag
+  (a_pred_5, 0.5 s ahead = tau_s) is commanded, so that the lagged vehicle acceleration
+  realises the prediction on time. (Before, the next-frame prediction a_pred_next was
+  commanded; through the 0.5 s lag only ~8 % of each predicted change was realised.)
 fmus:
   plant:
     fmu: plant
@@ -18,7 +20,7 @@ connections:
   - {from: plant.v_mps, to: predictor.v_sv_mps}
   - {from: plant.a_mps2, to: predictor.a_sv_mps2}
   - {from: plant.pv_d_m, to: predictor.d_m}
-  - {from: predictor.a_pred_next, to: plant.a_cmd_mps2}
+  - {from: predictor.a_pred_5, to: plant.a_cmd_mps2}
 inputs:
   - {from: scenario.pv_x_m, to: [plant.pv_x_m, predictor.x_pv_m]}
   - {from: scenario.pv_v_mps, to: [plant.pv_v_mps, predictor.v_pv_mps]}

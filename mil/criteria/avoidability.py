@@ -1,0 +1,110 @@
+"""UN R157 cut-in avoidability judged against the careful and competent human driver (CCHD).
+
+The CCHD model is implemented once, in ``fmus/driver/driver_core.py`` (the driver FMU and
+the ``cchd`` system run it in the loop); this criterion replays the same model with the
+plant core on the scenario's vehicles, with the master's exchange/step schedule (the
+command computed from the values at t_k is applied from t_{k+1}), so its outcome is the
+``cchd`` system's. The CCHD reacts to the PV only; the original leader is replayed as well,
+so a contact with either counts.
+
+Rule (UN R157 §5.2.5.2 with Annex 4 Appendix 3, as we read them): where the CCHD avoids the
+collision, the system under test must avoid it too (FAIL otherwise); where the CCHD cannot,
+a collision of the system is reported (``no_collision``) but is no avoidability failure.
+The message adds R157's own TTC test at 0.3 m lateral intrusion (§5.2.5.2: avoidance
+required when TTC > v_rel / (2 · 6 m/s²) + 0.35 s) for reference.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fmus.driver.driver_core import CchdDriver, CchdParams
+from fmus.plant.plant_core import Plant, PlantParams, Vehicle
+from mil.criteria.base import Trace
+
+#: The plant lag of the reference drivers: the model's command is the vehicle's
+#: deceleration (its 0.6 s ramp is the brake build-up), as for the recorded human.
+REFERENCE_TAU_S = 0.001
+R157_INTRUSION_M = 0.3  # §5.2.5.2: TTC taken at this lateral intrusion
+R157_DECEL_MPS2 = 6.0
+R157_DELAY_S = 0.35
+
+
+@dataclass(frozen=True)
+class CchdOutcome:
+    collided: bool
+    contact_t_s: float | None
+    impact_speed_mps: float | None
+    min_gap_to_pv_m: float
+    brake_at_s: float | None  # when the CCHD started braking (None: never perceived a risk)
+
+
+def simulate_cchd(trace: Trace, params: CchdParams | None = None) -> CchdOutcome:
+    """The CCHD driving the scenario of ``trace`` (from its scenario signals and scene)."""
+    t = trace.full("t_s")
+    pv_x, pv_v = trace.full("pv_x_m"), trace.full("pv_v_mps")
+    pv_lane, intrusion = trace.full("pv_in_lane"), trace.full("pv_intrusion_m")
+    ld_x, ld_v, ld_lane = (trace.full(n) for n in ("leader_x_m", "leader_v_mps",
+                                                    "leader_in_lane"))
+    sc = trace.scene
+    pv_len, ld_len = float(sc["pv_length_m"]), float(sc.get("leader_length_m", 4.5))
+    plant = Plant(PlantParams(tau_s=REFERENCE_TAU_S, length_m=float(sc["sv_length_m"])),
+                  float(sc["sv_x0_m"]), float(sc["sv_v0_mps"]), float(sc["sv_a0_mps2"]))
+    driver = CchdDriver(params)
+    h = float(trace.step_size_s)
+    a_out, min_gap = 0.0, math.inf
+    for k in range(len(t)):
+        leader = Vehicle(ld_x[k], ld_v[k], ld_len, ld_lane[k] > 0.5)
+        pv = Vehicle(pv_x[k], pv_v[k], pv_len, pv_lane[k] > 0.5)
+        sensed = plant.sense(leader, pv)
+        if pv.in_lane:
+            min_gap = min(min_gap, pv.x_m - 0.5 * pv_len - plant.x_m
+                          - 0.5 * plant.params.length_m)
+        if sensed.overlap:
+            return CchdOutcome(True, float(t[k]), max(0.0, -sensed.v_rel_mps), min_gap,
+                               driver.brake_at_s)
+        if k == len(t) - 1:
+            break
+        driver.observe(float(intrusion[k]))
+        command = driver.command(plant.v_mps > pv_v[k])
+        driver.advance(h)
+        plant.step(a_out, h, leader, pv)
+        a_out = command
+    return CchdOutcome(False, None, None, min_gap, driver.brake_at_s)
+
+
+def r157_ttc_note(trace: Trace) -> str:
+    """R157 §5.2.5.2's TTC at 0.3 m intrusion against its bound, as a sentence."""
+    intrusion = trace.full("pv_intrusion_m")
+    idx = np.flatnonzero(intrusion >= R157_INTRUSION_M)
+    if not idx.size:
+        return "the PV never intrudes 0.3 m"
+    i = int(idx[0])
+    d = trace.full("pv_d_m")[i] if "pv_d_m" in trace.signals else math.nan
+    closing = trace.full("v_mps")[i] - trace.full("pv_v_mps")[i]
+    ttc = d / closing if closing > 0 else math.inf
+    bound = max(closing, 0.0) / (2 * R157_DECEL_MPS2) + R157_DELAY_S
+    verdict = "avoidance required" if ttc > bound else "no avoidance required"
+    return f"R157 TTC at 0.3 m intrusion {ttc:.2f} s vs {bound:.2f} s: {verdict}"
+
+
+def cchd_avoidability(trace: Trace, _opts: dict) -> tuple[float, str]:
+    """1 when the CCHD avoids a collision the system under test has, else 0."""
+    cchd = simulate_cchd(trace)
+    note = r157_ttc_note(trace)
+    facts = trace.collision_facts()
+    if cchd.collided:
+        what = (f"CCHD cannot avoid (contact at t = {cchd.contact_t_s:.2f} s, "
+                f"{cchd.impact_speed_mps:.2f} m/s): no avoidability requirement")
+        if facts:
+            what += f"; the system collided at t = {facts[0]:.2f} s"
+        return 0.0, f"{what}; {note}"
+    braking = (f"braking from t = {cchd.brake_at_s:.2f} s" if cchd.brake_at_s is not None
+               else "no risk perceived")
+    what = f"CCHD avoids (min gap to the PV {cchd.min_gap_to_pv_m:.2f} m, {braking})"
+    if facts:
+        return 1.0, f"{what}, but the system collided at t = {facts[0]:.2f} s " \
+                    f"({facts[1]:.2f} m/s); {note}"
+    return 0.0, f"{what}; the system avoids it too; {note}"
