@@ -123,7 +123,8 @@ def test_the_criterion_replays_what_the_cchd_system_does(tmp_path):
         res = CoSimulation(load_system("cchd"), built_fmus()).run(sc)
         signals = {**res.signals, **{c: sc.trajectory[c].to_numpy(float) for c in
                                      ("pv_x_m", "pv_v_mps", "pv_in_lane", "pv_intrusion_m",
-                                      "leader_x_m", "leader_v_mps", "leader_in_lane")}}
+                                      "leader_x_m", "leader_v_mps", "leader_in_lane",
+                                      "pv_acquired")}}
         tr = Trace(signals, H, LANE_CHANGE_S,
                    {"sv_x0_m": 100.0, "sv_v0_mps": V_SV, "sv_a0_mps2": 0.0, "sv_length_m": 4.5,
                     "pv_length_m": 4.5})

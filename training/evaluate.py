@@ -5,7 +5,12 @@ stopping), pooled over every (frame, horizon) pair whose target lies inside the 
 recorded window:
 - RMSE and MAE [m/s²] of the predicted SV acceleration, overall and per horizon;
 - accuracy [%] = 100 · (1 − RMSE / R), R = max − min of the measured SV acceleration over
-  the test events (the study quotes "accuracy" without defining it; this is our reading).
+  the test events (the study quotes "accuracy" without defining it; this is our reading;
+  the zero predictor's accuracy is reported beside it, because a range-based score is high
+  even for a predictor that knows nothing);
+- event statistics (training/stats.py): bootstrap CIs over the test events, the LSTM's
+  paired RMSE difference to every other model, RMSE before/after the lane change and the
+  skill score against persistence per horizon.
 The networks are retrained per seed (seeds change initialisation and batch order, not the
 split); deterministic baselines give one value repeated per seed (std 0).
 """
@@ -27,6 +32,7 @@ from training.dataset import (
     load_dataset,
     split_events,
 )
+from training.stats import event_statistics
 from training.train import (
     TrainConfig,
     check_compatible,
@@ -150,6 +156,7 @@ def run_evaluation(cfg: EvalConfig) -> dict:
     curves: dict[str, dict[int, list[dict]]] = {m: {} for m in NET_MODELS if m in cfg.models}
     training: dict[str, dict[str, dict]] = {m: {} for m in curves}
     examples: dict[str, list[np.ndarray]] = {}
+    all_preds: dict[str, list[list[np.ndarray]]] = {}  # model -> per seed (event statistics)
     skipped: dict[str, str] = {}
     hz = ds.horizon_s
 
@@ -180,6 +187,7 @@ def run_evaluation(cfg: EvalConfig) -> dict:
             if not reuse:
                 save_checkpoint(ckpt, ckpt_path)
             per_seed[m].append(sc)
+            all_preds.setdefault(m, []).append(preds)
             curves[m][seed] = ckpt.get("train_history", [])
             training[m][str(seed)] = {k: ckpt["metrics"].get(k) for k in
                                       ("epochs", "best_epoch", "best_val_rmse_mps2",
@@ -195,6 +203,7 @@ def run_evaluation(cfg: EvalConfig) -> dict:
             continue
         sc = score(preds, test_seqs, hz, range_mps2)
         per_seed[m] = [sc for _ in cfg.seeds]  # deterministic: same value for every seed
+        all_preds[m] = [preds]
         examples[m] = preds
 
     models = {m: aggregate(v, hz) for m, v in per_seed.items()}
@@ -211,6 +220,8 @@ def run_evaluation(cfg: EvalConfig) -> dict:
         "features": ds.feature_names,
         "horizon_s": hz,
         "accuracy_definition": ACCURACY_DEFINITION,
+        "zero_predictor_accuracy_pct": models.get("zero", {}).get("accuracy_pct", {}).get("mean"),
+        "event_statistics": event_statistics(all_preds, test_seqs, hz),
         "measured_range_mps2": range_mps2,
         "n_test_events": len(test_seqs),
         "models": models,
@@ -262,6 +273,24 @@ def format_table(metrics: dict) -> str:
         lines.append(f"{name:<16}{ms(m['rmse']):>18}{ms(m['mae']):>16}"
                      f"{ms(m['accuracy_pct'], '.2f'):>18}" +
                      "".join(f"{m['rmse_by_horizon_s'][k]['mean']:>9.3f}" for k in keys))
+    ev = metrics.get("event_statistics")
+    if ev:
+        lines.append(f"over the {ev['n_events']} test events (bootstrap 95 % CI, "
+                     f"{ev['resamples']} resamples):")
+        for name, st in sorted(ev["models"].items(), key=lambda kv: kv[1]["rmse"]):
+            lo, hi = st["rmse_ci95"]
+            skill = st.get("skill_by_horizon_s", {})
+            sk = " ".join(f"{k}s {skill[k]:+.2f}" for k in keys if k in skill)
+            lines.append(f"  {name:<16} RMSE {st['rmse']:.3f} [{lo:.3f}, {hi:.3f}]  before LC "
+                         f"{_f3(st['rmse_before_lc'])}  after LC {_f3(st['rmse_after_lc'])}"
+                         + (f"  skill vs persistence {sk}" if sk else ""))
+        for name, d in ev["paired"].items():
+            lo, hi = d["ci95"]
+            lines.append(f"  lstm − {name:<10} {d['rmse_diff']:+.3f} [{lo:+.3f}, {hi:+.3f}]"
+                         + ("  (significant)" if d["significant"] else "  (CI contains 0)"))
+    if metrics.get("zero_predictor_accuracy_pct") is not None:
+        lines.append(f"accuracy = {metrics['accuracy_definition']}; the zero predictor scores "
+                     f"{metrics['zero_predictor_accuracy_pct']:.1f} %")
     for c in metrics["acceptance"]:
         lines.append(f"[{'PASS' if c['pass'] else 'FAIL'}] {c['check']}")
     for name, why in metrics["skipped"].items():
@@ -269,3 +298,7 @@ def format_table(metrics: dict) -> str:
     if not math.isfinite(metrics["measured_range_mps2"]):
         lines.append("warning: non-finite acceleration range")
     return "\n".join(lines)
+
+
+def _f3(x: float | None) -> str:
+    return "–" if x is None else f"{x:.3f}"

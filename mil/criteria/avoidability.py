@@ -45,7 +45,9 @@ def simulate_cchd(trace: Trace, params: CchdParams | None = None) -> CchdOutcome
     """The CCHD driving the scenario of ``trace`` (from its scenario signals and scene)."""
     t = trace.full("t_s")
     pv_x, pv_v = trace.full("pv_x_m"), trace.full("pv_v_mps")
-    pv_lane, intrusion = trace.full("pv_in_lane"), trace.full("pv_intrusion_m")
+    # the PV is a vehicle ahead in lane as for the systems: from its acquisition on
+    lane_signal = "pv_acquired" if "pv_acquired" in trace.signals else "pv_in_lane"
+    pv_lane, intrusion = trace.full(lane_signal), trace.full("pv_intrusion_m")
     ld_x, ld_v, ld_lane = (trace.full(n) for n in ("leader_x_m", "leader_v_mps",
                                                     "leader_in_lane"))
     sc = trace.scene

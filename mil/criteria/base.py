@@ -49,6 +49,7 @@ SIGNALS = {
     "pv_x_m": "PV centre position [m] (scenario)",
     "pv_in_lane": "1 while the PV occupies the SV's lane (scenario)",
     "pv_intrusion_m": "lateral intrusion of the PV into the SV's lane [m] (scenario)",
+    "pv_acquired": "1 once the PV is the ACC's target candidate (derived by the loader)",
     "leader_x_m": "original leader's centre position [m] (scenario)",
     "leader_v_mps": "original leader's speed [m/s] (scenario)",
     "leader_in_lane": "1 while the original leader occupies the SV's lane (scenario)",

@@ -29,6 +29,7 @@ from mil.scenario.model import (
     _NAME_RE,
     _SPEED_COLUMNS,
     _T_TOL_S,
+    DERIVED_COLUMNS,
     KNOWN_CRITERIA,
     SCHEMA,
     SOURCE_KINDS,
@@ -37,6 +38,7 @@ from mil.scenario.model import (
     Scenario,
     Source,
     SvInit,
+    with_derived_columns,
 )
 
 # --------------------------------------------------------------------------- validation
@@ -403,7 +405,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
         leader=None if v.get("leader") is None else ReplayedVehicle(**v["leader"]),
         pv=ReplayedVehicle(**v["pv"]),
         criteria=v["criteria"],
-        trajectory=traj,
+        trajectory=with_derived_columns(traj, float(v["step_size_s"])),
         cutin=v.get("cutin", {}),
         path=path,
     )
@@ -450,7 +452,7 @@ def validate_scenario(scenario: Scenario, file: str = "<scenario>") -> list[Prob
 
 def _write_trajectory(traj: pd.DataFrame, path: Path) -> None:
     cols = [c for c in TRAJECTORY_COLUMNS if c in traj.columns]
-    cols += [c for c in traj.columns if c not in TRAJECTORY_COLUMNS]
+    cols += [c for c in traj.columns if c not in TRAJECTORY_COLUMNS + DERIVED_COLUMNS]
     out = traj[cols].copy()
     for c in _IN_LANE_COLUMNS:
         if c in out.columns:

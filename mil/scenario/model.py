@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from mil.criteria import criteria_parameters
@@ -31,6 +32,15 @@ TRAJECTORY_COLUMNS = (
     "sv_a_mps2",
 )
 _IN_LANE_COLUMNS = ("leader_in_lane", "pv_in_lane")
+
+#: ACC target acquisition, the same for every system (docs/running.md): the PV becomes a
+#: target ``PERCEPTION_DELAY_S`` after its lateral intrusion into the SV's lane first reaches
+#: ``ACQUIRE_INTRUSION_M`` (UN R157 §5.2.5.2 takes the cut-in from 0.3 m intrusion, as we read
+#: it), or when it is in the lane by laneId, whichever comes first.
+ACQUIRE_INTRUSION_M = 0.3
+PERCEPTION_DELAY_S = 0.3  # team choice: object confirmation over a few sensor cycles
+#: Columns the loader derives from the file's (never written back).
+DERIVED_COLUMNS = ("pv_acquired",)
 _SPEED_COLUMNS = ("leader_v_mps", "pv_v_mps", "sv_v_mps")
 
 #: Criterion name -> (required parameters, optional parameters), from the one registry
@@ -150,6 +160,23 @@ class Scenario:
             }
         )
         return doc
+
+
+def with_derived_columns(traj: pd.DataFrame, step_size_s: float) -> pd.DataFrame:
+    """``traj`` plus ``pv_acquired`` (0/1: the PV is the ACC's target candidate): from
+    ``PERCEPTION_DELAY_S`` after the intrusion first reaches ``ACQUIRE_INTRUSION_M`` on, or
+    while ``pv_in_lane``; without a ``pv_intrusion_m`` column it is ``pv_in_lane``."""
+    out = traj.copy()
+    in_lane = out["pv_in_lane"].to_numpy(dtype=float) > 0.5
+    acquired = in_lane.copy()
+    if "pv_intrusion_m" in out.columns:
+        reached = np.flatnonzero(out["pv_intrusion_m"].to_numpy(dtype=float)
+                                 >= ACQUIRE_INTRUSION_M)
+        if reached.size:
+            first = reached[0] + int(round(PERCEPTION_DELAY_S / step_size_s))
+            acquired[first:] = True
+    out["pv_acquired"] = acquired.astype(int)
+    return out
 
 
 def _f(x: float, digits: int = 4) -> float:

@@ -189,7 +189,8 @@ def _with_scenario_signals(signals: Mapping[str, np.ndarray], sc, rows: int) -> 
                       ("pv_in_lane", "pv_in_lane"), ("a_human_mps2", "sv_a_mps2"),
                       ("v_human_mps", "sv_v_mps"), ("pv_x_m", "pv_x_m"),
                       ("leader_x_m", "leader_x_m"), ("leader_in_lane", "leader_in_lane"),
-                      ("pv_intrusion_m", "pv_intrusion_m"), ("sv_recorded", "sv_recorded")):
+                      ("pv_intrusion_m", "pv_intrusion_m"), ("sv_recorded", "sv_recorded"),
+                      ("pv_acquired", "pv_acquired")):
         if name not in out and col in traj.columns:
             out[name] = traj[col].to_numpy(dtype=float)[:rows]
     return out

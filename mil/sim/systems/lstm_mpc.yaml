@@ -34,7 +34,7 @@ connections:
 inputs:
   - {from: scenario.pv_x_m, to: [plant.pv_x_m, predictor.x_pv_m]}
   - {from: scenario.pv_v_mps, to: [plant.pv_v_mps, predictor.v_pv_mps]}
-  - {from: scenario.pv_in_lane, to: plant.pv_in_lane}
+  - {from: scenario.pv_acquired, to: plant.pv_in_lane}   # target acquisition: docs/running.md
   - {from: scenario.vehicles.pv.length_m, to: plant.pv_length_m}
   - {from: scenario.leader_x_m, to: plant.leader_x_m}
   - {from: scenario.leader_v_mps, to: plant.leader_v_mps}
