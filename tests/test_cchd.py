@@ -13,6 +13,7 @@ from fmus.driver.driver_core import G_MPS2, CchdDriver, IdmDriver
 from mil.criteria import FAIL, PASS, Trace
 from mil.criteria.avoidability import simulate_cchd
 from mil.scenario import ReplayedVehicle, Scenario, Source, SvInit, load_scenario, write_scenario
+from mil.scenario.model import derived_series
 from mil.sim.fmu_cache import file_sha256
 from mil.sim.jobs import Job, run_job
 from mil.sim.master import CoSimulation
@@ -123,8 +124,8 @@ def test_the_criterion_replays_what_the_cchd_system_does(tmp_path):
         res = CoSimulation(load_system("cchd"), built_fmus()).run(sc)
         signals = {**res.signals, **{c: sc.trajectory[c].to_numpy(float) for c in
                                      ("pv_x_m", "pv_v_mps", "pv_in_lane", "pv_intrusion_m",
-                                      "leader_x_m", "leader_v_mps", "leader_in_lane",
-                                      "pv_acquired")}}
+                                      "leader_x_m", "leader_v_mps", "leader_in_lane")},
+                   "pv_acquired": derived_series(sc, "pv_acquired")}
         tr = Trace(signals, H, LANE_CHANGE_S,
                    {"sv_x0_m": 100.0, "sv_v0_mps": V_SV, "sv_a0_mps2": 0.0, "sv_length_m": 4.5,
                     "pv_length_m": 4.5})

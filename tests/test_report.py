@@ -125,7 +125,7 @@ def test_results_json_is_strict_json_with_provenance(tmp_path, info, results):
         writer.add(r)
     writer.finish()
     doc = json.loads((tmp_path / "results.json").read_text(), parse_constant=pytest.fail)
-    assert doc["schema"] == "mil.results/1"
+    assert doc["schema"] == "mil.results/2"
     assert doc["run"]["state"] == "complete" and doc["run"]["finished"] == 4
     assert doc["summary"]["pass"] == 2 and doc["summary"]["fail"] == 1
     assert doc["summary"]["error"] == 1

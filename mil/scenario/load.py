@@ -29,7 +29,6 @@ from mil.scenario.model import (
     _NAME_RE,
     _SPEED_COLUMNS,
     _T_TOL_S,
-    DERIVED_COLUMNS,
     KNOWN_CRITERIA,
     SCHEMA,
     SOURCE_KINDS,
@@ -38,7 +37,6 @@ from mil.scenario.model import (
     Scenario,
     Source,
     SvInit,
-    with_derived_columns,
 )
 
 # --------------------------------------------------------------------------- validation
@@ -405,7 +403,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
         leader=None if v.get("leader") is None else ReplayedVehicle(**v["leader"]),
         pv=ReplayedVehicle(**v["pv"]),
         criteria=v["criteria"],
-        trajectory=with_derived_columns(traj, float(v["step_size_s"])),
+        trajectory=traj,
         cutin=v.get("cutin", {}),
         path=path,
     )
@@ -452,7 +450,7 @@ def validate_scenario(scenario: Scenario, file: str = "<scenario>") -> list[Prob
 
 def _write_trajectory(traj: pd.DataFrame, path: Path) -> None:
     cols = [c for c in TRAJECTORY_COLUMNS if c in traj.columns]
-    cols += [c for c in traj.columns if c not in TRAJECTORY_COLUMNS + DERIVED_COLUMNS]
+    cols += [c for c in traj.columns if c not in TRAJECTORY_COLUMNS]
     out = traj[cols].copy()
     for c in _IN_LANE_COLUMNS:
         if c in out.columns:

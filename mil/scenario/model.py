@@ -39,7 +39,7 @@ _IN_LANE_COLUMNS = ("leader_in_lane", "pv_in_lane")
 #: it), or when it is in the lane by laneId, whichever comes first.
 ACQUIRE_INTRUSION_M = 0.3
 PERCEPTION_DELAY_S = 0.3  # team choice: object confirmation over a few sensor cycles
-#: Columns the loader derives from the file's (never written back).
+#: Columns derived from the file's by :func:`derived_series` (never written).
 DERIVED_COLUMNS = ("pv_acquired",)
 _SPEED_COLUMNS = ("leader_v_mps", "pv_v_mps", "sv_v_mps")
 
@@ -162,21 +162,23 @@ class Scenario:
         return doc
 
 
-def with_derived_columns(traj: pd.DataFrame, step_size_s: float) -> pd.DataFrame:
-    """``traj`` plus ``pv_acquired`` (0/1: the PV is the ACC's target candidate): from
-    ``PERCEPTION_DELAY_S`` after the intrusion first reaches ``ACQUIRE_INTRUSION_M`` on, or
-    while ``pv_in_lane``; without a ``pv_intrusion_m`` column it is ``pv_in_lane``."""
-    out = traj.copy()
-    in_lane = out["pv_in_lane"].to_numpy(dtype=float) > 0.5
-    acquired = in_lane.copy()
-    if "pv_intrusion_m" in out.columns:
-        reached = np.flatnonzero(out["pv_intrusion_m"].to_numpy(dtype=float)
+def derived_series(scenario: Scenario, name: str) -> np.ndarray:
+    """A column derived from the scenario's trajectory (not stored in the file).
+
+    ``pv_acquired`` (0/1: the PV is the ACC's target candidate): from ``PERCEPTION_DELAY_S``
+    after its intrusion first reaches ``ACQUIRE_INTRUSION_M`` on, or while ``pv_in_lane``;
+    without a ``pv_intrusion_m`` column it is ``pv_in_lane``.
+    """
+    if name != "pv_acquired":
+        raise KeyError(name)
+    traj = scenario.trajectory
+    acquired = traj["pv_in_lane"].to_numpy(dtype=float) > 0.5
+    if "pv_intrusion_m" in traj.columns:
+        reached = np.flatnonzero(traj["pv_intrusion_m"].to_numpy(dtype=float)
                                  >= ACQUIRE_INTRUSION_M)
         if reached.size:
-            first = reached[0] + int(round(PERCEPTION_DELAY_S / step_size_s))
-            acquired[first:] = True
-    out["pv_acquired"] = acquired.astype(int)
-    return out
+            acquired[reached[0] + int(round(PERCEPTION_DELAY_S / scenario.step_size_s)):] = True
+    return acquired.astype(float)
 
 
 def _f(x: float, digits: int = 4) -> float:

@@ -185,12 +185,15 @@ def _scene(sc) -> dict[str, float]:
 def _with_scenario_signals(signals: Mapping[str, np.ndarray], sc, rows: int) -> dict:
     out = dict(signals)
     traj = sc.trajectory
+    if "pv_acquired" not in out:
+        from mil.scenario.model import derived_series
+
+        out["pv_acquired"] = derived_series(sc, "pv_acquired")[:rows]
     for name, col in (("leader_v_mps", "leader_v_mps"), ("pv_v_mps", "pv_v_mps"),
                       ("pv_in_lane", "pv_in_lane"), ("a_human_mps2", "sv_a_mps2"),
                       ("v_human_mps", "sv_v_mps"), ("pv_x_m", "pv_x_m"),
                       ("leader_x_m", "leader_x_m"), ("leader_in_lane", "leader_in_lane"),
-                      ("pv_intrusion_m", "pv_intrusion_m"), ("sv_recorded", "sv_recorded"),
-                      ("pv_acquired", "pv_acquired")):
+                      ("pv_intrusion_m", "pv_intrusion_m"), ("sv_recorded", "sv_recorded")):
         if name not in out and col in traj.columns:
             out[name] = traj[col].to_numpy(dtype=float)[:rows]
     return out
