@@ -134,3 +134,24 @@ def test_the_criterion_replays_what_the_cchd_system_does(tmp_path):
         assert out.collided == bool(fmu_contact.size)
         if out.collided:
             assert out.contact_t_s == pytest.approx(res.t_s[fmu_contact[0]])
+
+
+def test_target_acquisition_and_the_human_oracle_reference(tmp_path):
+    sc = load_scenario(handmade_cutin(tmp_path, "acq", gap0_m=45.0, brake_at_s=5.0))
+    acquired = derived_series(sc, "pv_acquired")
+    t = sc.trajectory["t_s"].to_numpy()
+    # 0.3 m intrusion at t = 1 + 1.8 = 2.8 s, + 0.3 s perception delay rounded up to whole
+    # steps (8 × 0.04 s); laneId only at 3.4 s
+    assert t[np.flatnonzero(acquired)[0]] == pytest.approx(3.12)
+    no_lateral = load_scenario(handmade_cutin(tmp_path, "acq2", 45.0, 5.0))
+    no_lateral.trajectory = no_lateral.trajectory.drop(columns="pv_intrusion_m")
+    assert t[np.flatnonzero(derived_series(no_lateral, "pv_acquired"))[0]] == \
+        pytest.approx(LANE_CHANGE_S)
+    future = derived_series(sc, "sv_a_future_5")  # 0.5 s ahead = 12.5 → 13 rows at 0.04 s
+    a = sc.trajectory["sv_a_mps2"].to_numpy()
+    assert future[0] == a[13] and future[-1] == a[-1] and len(future) == len(a)
+    res = CoSimulation(load_system("mpc_human"), built_fmus()).run(sc)
+    assert res.status == "ok"
+    # the plant sees the PV from its acquisition on (before the laneId change)
+    np.testing.assert_array_equal(res.outputs["plant.has_target"][:80] > 0.5,
+                                  acquired[:80] > 0.5)

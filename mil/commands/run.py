@@ -8,7 +8,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("patterns", nargs="+", metavar="PATTERN",
                         help="scenario files, folders or glob patterns (scenarios/cutin_*.yaml)")
     parser.add_argument("--system", action="append", metavar="NAME", default=None,
-                        help="system to run (shipped: mpc, lstm, lstm_mpc, human; or a YAML "
+                        help="system to run (shipped: mpc, lstm_mpc, mpc_zero, mpc_persistence, "
+                             "mpc_idm, mpc_cchd, mpc_human, lstm, human, cchd; or a YAML "
                              "file); repeat to compare systems (default: each scenario's "
                              "`controller`)")
     parser.add_argument("--out", metavar="DIR", default=None,

@@ -40,7 +40,9 @@ _IN_LANE_COLUMNS = ("leader_in_lane", "pv_in_lane")
 ACQUIRE_INTRUSION_M = 0.3
 PERCEPTION_DELAY_S = 0.3  # team choice: object confirmation over a few sensor cycles
 #: Columns derived from the file's by :func:`derived_series` (never written).
-DERIVED_COLUMNS = ("pv_acquired",)
+DERIVED_COLUMNS = ("pv_acquired",)  # and sv_a_future_1 … sv_a_future_30
+_FUTURE_RE = re.compile(r"^sv_a_future_(\d+)$")
+FUTURE_STEP_S = 0.1  # the MPC's reference grid
 _SPEED_COLUMNS = ("leader_v_mps", "pv_v_mps", "sv_v_mps")
 
 #: Criterion name -> (required parameters, optional parameters), from the one registry
@@ -165,20 +167,34 @@ class Scenario:
 def derived_series(scenario: Scenario, name: str) -> np.ndarray:
     """A column derived from the scenario's trajectory (not stored in the file).
 
-    ``pv_acquired`` (0/1: the PV is the ACC's target candidate): from ``PERCEPTION_DELAY_S``
-    after its intrusion first reaches ``ACQUIRE_INTRUSION_M`` on, or while ``pv_in_lane``;
-    without a ``pv_intrusion_m`` column it is ``pv_in_lane``.
+    - ``pv_acquired`` (0/1: the PV is the ACC's target candidate): from
+      ``PERCEPTION_DELAY_S`` after its intrusion first reaches ``ACQUIRE_INTRUSION_M`` on, or
+      while ``pv_in_lane``; without a ``pv_intrusion_m`` column it is ``pv_in_lane``;
+    - ``sv_a_future_<k>`` (k = 1 … 30): the recorded human's acceleration at t + 0.1·k s,
+      held at its last value beyond the end (an oracle reference for the MPC).
     """
-    if name != "pv_acquired":
-        raise KeyError(name)
     traj = scenario.trajectory
-    acquired = traj["pv_in_lane"].to_numpy(dtype=float) > 0.5
-    if "pv_intrusion_m" in traj.columns:
-        reached = np.flatnonzero(traj["pv_intrusion_m"].to_numpy(dtype=float)
-                                 >= ACQUIRE_INTRUSION_M)
-        if reached.size:
-            acquired[reached[0] + int(round(PERCEPTION_DELAY_S / scenario.step_size_s)):] = True
-    return acquired.astype(float)
+    if name == "pv_acquired":
+        acquired = traj["pv_in_lane"].to_numpy(dtype=float) > 0.5
+        if "pv_intrusion_m" in traj.columns:
+            reached = np.flatnonzero(traj["pv_intrusion_m"].to_numpy(dtype=float)
+                                     >= ACQUIRE_INTRUSION_M)
+            if reached.size:
+                # the delay rounded up to whole steps (0.3 s at 0.04 s: 8 steps, 0.32 s)
+                delay = math.ceil(PERCEPTION_DELAY_S / scenario.step_size_s - 1e-9)
+                acquired[reached[0] + delay:] = True
+        return acquired.astype(float)
+    m = _FUTURE_RE.match(name)
+    if m and 1 <= int(m.group(1)) <= 30:
+        a = traj["sv_a_mps2"].to_numpy(dtype=float)
+        shift = int(round(FUTURE_STEP_S * int(m.group(1)) / scenario.step_size_s))
+        return np.concatenate([a[shift:], np.full(min(shift, len(a)), a[-1])])[: len(a)]
+    raise KeyError(name)
+
+
+def is_derived(name: str) -> bool:
+    m = _FUTURE_RE.match(name)
+    return name in DERIVED_COLUMNS or bool(m and 1 <= int(m.group(1)) <= 30)
 
 
 def _f(x: float, digits: int = 4) -> float:

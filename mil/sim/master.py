@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from mil.errors import InputError, Problem, ValidationError
-from mil.scenario.model import DERIVED_COLUMNS, derived_series
+from mil.scenario.model import derived_series, is_derived
 from mil.sim.fmu_cache import FMI_STATUS, _LoadedFmu, _Slave, check_status, file_sha256, load_fmu
 from mil.sim.system import System, Value
 from mil.sim.wiring import FmuInterface, step_order
@@ -79,7 +79,7 @@ def resolve_ref(scenario, ref: str):
     traj = scenario.trajectory
     if len(parts) == 1 and parts[0] in traj.columns:
         return traj[parts[0]].to_numpy(dtype=float)
-    if len(parts) == 1 and parts[0] in DERIVED_COLUMNS:
+    if len(parts) == 1 and is_derived(parts[0]):
         return derived_series(scenario, parts[0])
     if parts and parts[0] == "vehicles":  # the YAML spelling: vehicles.leader / vehicles.pv
         parts = parts[1:]

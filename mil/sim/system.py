@@ -45,7 +45,8 @@ from mil.sim.wiring import FmuInterface, check_wiring
 
 SCHEMA = "mil.system/1"
 SYSTEMS_DIR = Path(__file__).parent / "systems"
-SHIPPED_SYSTEMS = ("mpc", "lstm", "lstm_mpc", "human")
+SHIPPED_SYSTEMS = ("mpc", "lstm", "lstm_mpc", "human", "mpc_zero", "mpc_persistence",
+                   "mpc_idm", "mpc_cchd", "mpc_human", "cchd")
 
 _NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _REF_RE = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\.([A-Za-z_][A-Za-z0-9_.\[\]]*)$")

@@ -1,0 +1,37 @@
+schema: mil.system/1
+name: mpc_human
+description: >-
+  One of the reference-source study's systems (docs/running.md): the same MPC, weights and limits as lstm_mpc (use_ref true, w_ref 10); only the reference differs. Reference: the recorded human's actual future acceleration (an oracle: scenario.sv_a_future_k = sv_a_mps2 at t + 0.1 k s, held beyond the end of the recording).
+fmus:
+  plant:
+    fmu: plant
+    parameters:
+      x0_m: scenario.sv.x0_m
+      v0_mps: scenario.sv.v0_mps
+      a0_mps2: scenario.sv.a0_mps2
+      length_m: scenario.sv.length_m
+  controller:
+    fmu: controller
+    parameters:
+      # the driver's set speed: the SV's recorded speed at the scenario start (mil extract
+      # writes sv.v_set_mps); MathWorks' 30 m/s where a scenario has none
+      v_set_mps: {value: scenario.sv.v_set_mps, default: 30.0}
+      use_ref: true
+connections:
+  - {from: plant.gap_m, to: controller.gap_m}
+  - {from: plant.v_rel_mps, to: controller.v_rel_mps}
+  - {from: plant.v_mps, to: controller.v_mps}
+  - {from: plant.a_mps2, to: controller.a_mps2}
+  - {from: plant.has_target, to: controller.has_target}
+  - {from: controller.a_cmd_mps2, to: plant.a_cmd_mps2}
+inputs:
+  - {from: scenario.leader_x_m, to: plant.leader_x_m}
+  - {from: scenario.leader_v_mps, to: plant.leader_v_mps}
+  - {from: scenario.leader_in_lane, to: plant.leader_in_lane}
+  # no leader (null): its in_lane is 0 throughout, the length is a placeholder
+  - {from: scenario.vehicles.leader.length_m, to: plant.leader_length_m, default: 4.5}
+  - {from: scenario.pv_x_m, to: plant.pv_x_m}
+  - {from: scenario.pv_v_mps, to: plant.pv_v_mps}
+  - {from: scenario.pv_acquired, to: plant.pv_in_lane}   # target acquisition: docs/running.md
+  - {from: scenario.vehicles.pv.length_m, to: plant.pv_length_m}
+  - {from: "scenario.sv_a_future_{k}", to: "controller.a_ref_{k}", k: [1, 30]}
