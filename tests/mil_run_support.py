@@ -63,7 +63,9 @@ def fmu_dir() -> Path:
 
 
 def systems_available() -> list[str]:
-    return ["mpc", "lstm", "lstm_mpc", "human"]
+    from mil.sim.system import SHIPPED_SYSTEMS
+
+    return list(SHIPPED_SYSTEMS)
 
 
 def make_cutin(folder: Path, name: str, *, gap_at_lc_m: float = 15.0, v_sv_mps: float = 28.0,
@@ -71,7 +73,8 @@ def make_cutin(folder: Path, name: str, *, gap_at_lc_m: float = 15.0, v_sv_mps: 
                leader: bool = True, criteria: dict | None = None,
                cutin: dict | None = None) -> Path:
     """Write a scenario: the PV at constant speed enters the SV's lane at ``t_lc_s`` with
-    ``gap_at_lc_m`` to an SV that keeps ``v_sv_mps`` (the recorded "human" does)."""
+    ``gap_at_lc_m`` to an SV that keeps ``v_sv_mps`` (the recorded "human" does); its
+    lateral intrusion rises at 1 m/s through 0.9 m at ``t_lc_s``."""
     h = 0.04
     t = np.round(np.arange(0.0, duration_s + h / 2, h), 6)
     n = len(t)
@@ -88,6 +91,10 @@ def make_cutin(folder: Path, name: str, *, gap_at_lc_m: float = 15.0, v_sv_mps: 
         "sv_x_m": x_sv0 + v_sv_mps * t,
         "sv_v_mps": np.full(n, v_sv_mps),
         "sv_a_mps2": np.zeros(n),
+        "sv_recorded": np.ones(n, dtype=int),
+        # the PV (1.8 m wide) moves over at 1 m/s from 1.5 m outside the marking; its
+        # centre crosses the marking (0.9 m intrusion) at t_lc_s
+        "pv_intrusion_m": np.clip(0.9 + (t - t_lc_s), -1.5, 2.0),
     })
     sc = Scenario(
         name=name,

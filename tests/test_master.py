@@ -31,7 +31,10 @@ def test_fmu_loop_equals_in_process_loop(name, cutin):
     fmu = binding.simulate()
     ref = binding.run_in_process()
     assert fmu.status == "ok", fmu.message
-    assert fmu.steps == ref.steps == 200
+    assert fmu.steps == ref.steps
+    # the recorded "human" keeps 28 m/s into the 24 m/s PV: the collision ends both runs
+    assert fmu.steps == (150 if name == "human" else 200), fmu.message
+    assert fmu.message == ref.message
     assert set(fmu.outputs) == set(ref.outputs)
     for key in sorted(set(fmu.outputs) - WALL_CLOCK):
         np.testing.assert_array_equal(fmu.outputs[key], ref.outputs[key], err_msg=key)

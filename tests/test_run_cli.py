@@ -78,6 +78,15 @@ def test_shipped_scenarios_with_every_shipped_system(tmp_path, fmu_dir):
     assert all(r["status"] in ("PASS", "FAIL") for r in doc["results"])
     assert proc.returncode == (EXIT_FAIL if any(r["status"] == "FAIL" for r in doc["results"])
                                else EXIT_OK)
+    for r in doc["results"]:  # a FAIL always has a failed required criterion
+        failed_required = [v for v in r["verdicts"]
+                           if v["status"] == "FAIL" and v["severity"] == "required"]
+        assert (r["status"] == "FAIL") == bool(failed_required), r["scenario"]
+    by = doc["summary"]["by_system"]
+    for a in by.values():  # collisions rank below every collision-free system
+        for b in by.values():
+            if a["collisions"] and not b["collisions"]:
+                assert a["rank"] > b["rank"]
     junit = junit_ok(out / "junit.xml")
     n_criteria = sum(len(r["verdicts"]) for r in doc["results"])
     assert len(junit.findall(".//testcase")) == n_criteria

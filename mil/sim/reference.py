@@ -159,14 +159,19 @@ def run_in_process(binding: _Binding) -> RunResult:
         records.append({f"{i}.{k}": float(v) for i in cosim.order for k, v in values[i].items()})
 
     exchange(0)
+    contact = system.signals.get("collision", "")  # a collision ends the run (as the master)
+    steps, message = n, ""
     for k in range(n):
         for inst in cosim.order:
             cores[inst].do_step(k * h, h)
         exchange(k + 1)
+        if records[-1].get(contact, 0.0) > 0.5:
+            steps, message = k + 1, f"the run ends at the collision at t = {(k + 1) * h:.2f} s"
+            break
     names = list(records[0])
     outputs = {name: np.array([r[name] for r in records]) for name in names}
-    t_s = np.arange(n + 1) * h
-    signals = binding._signals(outputs, n + 1)
+    t_s = np.arange(steps + 1) * h
+    signals = binding._signals(outputs, steps + 1)
     signals["t_s"] = t_s
-    return RunResult(sc.name, system.name, "ok", "", t_s, outputs, signals, [],
-                     time.perf_counter() - t0, n)
+    return RunResult(sc.name, system.name, "ok", message, t_s, outputs, signals, [],
+                     time.perf_counter() - t0, steps)
