@@ -165,6 +165,40 @@ def _table(metrics: dict) -> str:
             f"<tbody>{''.join(rows)}</tbody></table>")
 
 
+def _event_table(metrics: dict) -> str:
+    """Statistics over the held-out events (training/stats.py): CIs, paired differences,
+    before/after the lane change, skill against persistence."""
+    ev = metrics.get("event_statistics")
+    if not ev:
+        return ""
+    e = html.escape
+    keys = [k for k in ("0.04", "0.5", "1.0", "2.0", "3.0")
+            if any(k in m.get("skill_by_horizon_s", {}) for m in ev["models"].values())]
+    rows = []
+    for name, m in sorted(ev["models"].items(), key=lambda kv: kv[1]["rmse"]):
+        lo, hi = m["rmse_ci95"]
+        d = ev["paired"].get(name)
+        paired = "–" if d is None else (f"{d['rmse_diff']:+.3f} [{d['ci95'][0]:+.3f}, "
+                                        f"{d['ci95'][1]:+.3f}]" + (" *" if d["significant"] else ""))
+        skill = m.get("skill_by_horizon_s", {})
+        cells = "".join(f"<td>{skill[k]:+.2f}</td>" if k in skill else "<td>–</td>" for k in keys)
+        rows.append(f"<tr><td>{e(name)}</td><td>{m['rmse']:.3f} [{lo:.3f}, {hi:.3f}]</td>"
+                    f"<td>{paired}</td><td>{_fmt3(m['rmse_before_lc'])}</td>"
+                    f"<td>{_fmt3(m['rmse_after_lc'])}</td>{cells}</tr>")
+    head = "".join(f"<th>skill @{k} s</th>" for k in keys)
+    return (f"<h3>Over the {ev['n_events']} held-out events (bootstrap 95 % CI, "
+            f"{ev['resamples']} resamples of events)</h3><table><thead><tr><th>model</th>"
+            "<th>RMSE [CI]</th><th>LSTM − model (paired; * CI excludes 0)</th>"
+            "<th>RMSE before LC</th><th>RMSE from LC</th>"
+            f"{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+            "<p>skill = 1 − RMSE / RMSE of persistence (the current acceleration held), per "
+            "horizon; &gt; 0 beats persistence.</p>")
+
+
+def _fmt3(x: float | None) -> str:
+    return "–" if x is None else f"{x:.3f}"
+
+
 def _acceptance(metrics: dict) -> str:
     e = html.escape
     items = [f"<li class='{'pass' if c['pass'] else 'fail'}'>{'PASS' if c['pass'] else 'FAIL'}"
@@ -200,8 +234,10 @@ def write_report(path: Path, metrics: dict, curves: dict, test_seqs: list[EventS
                   f"seeds {metrics['seeds']}; features {', '.join(metrics['features'])}; "
                   f"data hash {metrics['data_hash']}"),
         accuracy=e(metrics["accuracy_definition"] +
-                   f" (R = {metrics['measured_range_mps2']:.2f} m/s²)"),
-        table=_table(metrics),
+                   f" (R = {metrics['measured_range_mps2']:.2f} m/s²)" +
+                   ("" if metrics.get("zero_predictor_accuracy_pct") is None else
+                    f"; the zero predictor scores {metrics['zero_predictor_accuracy_pct']:.1f} %")),
+        table=_table(metrics) + _event_table(metrics),
         acceptance=_acceptance(metrics),
         horizon_figure=_horizon_figure(metrics),
         curves=_curve_figures(curves),

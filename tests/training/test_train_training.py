@@ -115,7 +115,14 @@ def test_cli_train_and_evaluate(toy_dir, tmp_path, capsys):
     assert metrics["models"]["zero"]["rmse"]["std"] == 0.0
     assert {"idm", "mpc"} <= set(metrics["models"])
     assert metrics["models"]["idm"]["info"]["params"]["time_gap_s"] > 0
+    st = metrics["event_statistics"]
+    assert st["unit"] == "event" and set(st["paired"]) == {"zero", "constant_accel", "idm", "mpc"}
+    assert st["models"]["constant_accel"]["skill_by_horizon_s"]["1.0"] == 0.0
+    lo, hi = st["models"]["lstm"]["rmse_ci95"]
+    assert lo <= st["models"]["lstm"]["rmse"] <= hi
+    assert metrics["zero_predictor_accuracy_pct"] == metrics["models"]["zero"]["accuracy_pct"]["mean"]
     page = (ev / "index.html").read_text()
+    assert "held-out events (bootstrap" in page and "the zero predictor scores" in page
     assert "<svg" in page and "http" not in page.replace("http://www.w3.org/2000/svg", "")
     # Reusing the checkpoints with another feature set is refused clearly.
     rc = main(["evaluate", "--data", str(toy_dir), "--out", str(tmp_path / "e2"), "--seeds", "0",
