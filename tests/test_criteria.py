@@ -212,3 +212,8 @@ def test_nan_value_fails():
     a = np.zeros(101)
     a[50] = np.nan
     assert judge("human_rmse_mps2", trace(a_mps2=a), threshold=1.0).status == FAIL
+
+
+def test_avoidability_without_lateral_data_is_not_judged():
+    v = judge("un_r157_avoidable", trace())  # no pv_intrusion_m, no scene: cannot replay
+    assert v.status == ERROR and "pv_" in v.message and v.severity == REQUIRED
