@@ -188,13 +188,14 @@ def index_html(info: RunInfo, results: list[dict], state: str) -> str:
                  '<table class="sortable" id="scenario-table"><thead><tr><th>scenario</th>'
                  "<th>system</th><th>verdict</th>"
                  + "".join(f"<th>{_esc(m)}</th>" for m in KEY_METRICS)
-                 + "<th>message</th></tr></thead><tbody>")
+                 + "<th>warnings</th><th>message</th></tr></thead><tbody>")
     for r in sorted(results, key=lambda r: (r["scenario"], r["system"])):
         parts.append(
             f'<tr><td><a href="scenarios/{_esc(page_name(r["scenario"]))}">'
             f'{_esc(r["scenario"])}</a></td><td>{_esc(r["system"])}</td>'
             f'<td data-sort="{_esc(r["status"])}">{_badge(r["status"])}</td>'
             + "".join(_metric_cell(r, m) for m in KEY_METRICS)
+            + f'<td class="msg">{_esc(", ".join(r.get("warnings") or []))}</td>'
             + f'<td class="msg">{_esc(r["message"])}</td></tr>')
     parts.append("</tbody></table></section>")
     parts.append(_provenance_html(info))
@@ -335,10 +336,19 @@ def scenario_html(info: RunInfo, scenario: str, results: list[dict]) -> str:
                      f'<h2>System {_esc(r["system"])} {_badge(r["status"])}</h2>')
         if r["message"]:
             parts.append(f'<p class="msg">{_esc(r["message"])}</p>')
-        parts.append("<table><tr><th>criterion</th><th>verdict</th><th>value</th>"
-                     "<th>required</th><th>unit</th><th>note</th></tr>")
+        if r.get("collision"):
+            c = r["collision"]
+            parts.append(f'<p class="msg">Collision at t = {_esc(format_number(c["t_s"]))} s, '
+                         f'impact speed {_esc(format_number(c["impact_speed_mps"]))} m/s: the '
+                         "run ends there.</p>")
+        if r.get("warnings"):
+            parts.append(f'<p class="msg">Warnings (advisory, do not fail the run): '
+                         f'{_esc(", ".join(r["warnings"]))}</p>')
+        parts.append("<table><tr><th>criterion</th><th>severity</th><th>verdict</th>"
+                     "<th>value</th><th>required</th><th>unit</th><th>note</th></tr>")
         for v in r["verdicts"]:
-            parts.append(f"<tr><td>{_esc(v['name'])}</td><td>{_badge(v['status'])}</td>"
+            parts.append(f"<tr><td>{_esc(v['name'])}</td><td>{_esc(v.get('severity', ''))}</td>"
+                         f"<td>{_badge(v['status'])}</td>"
                          f"<td class=\"num\">{_esc(format_number(v['value']))}</td>"
                          f"<td>{_esc(v['comparison'])} {_esc(format_number(v['threshold']))}</td>"
                          f"<td>{_esc(v['unit'])}</td><td class=\"msg\">{_esc(v['message'])}</td>"
