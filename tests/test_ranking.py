@@ -58,6 +58,16 @@ def test_a_system_with_collisions_ranks_below_every_collision_free_one():
     assert table["safe"]["median"]["min_ttc_s"] == 3.0
 
 
+def test_the_study_table_orients_pairs_at_the_lstm_reference():
+    from mil.report.html import _study_table
+    from mil.report.ranking import all_pairs
+
+    runs = [dict(r, system={"risky": "lstm_mpc", "safe": "mpc"}[r["system"]]) for r in fleet()]
+    html = _study_table(all_pairs(runs))
+    # lstm_mpc − mpc: TTC (4 − 1) · 3/10 + (4 − 3) · 7/10 = +1.6, the CI excludes 0
+    assert "Reference-source study: lstm_mpc" in html and "+1.600 [" in html and " *" in html
+
+
 def test_mcnemar_exact_and_bootstrap():
     assert mcnemar_exact_p(0, 0) == 1.0
     assert mcnemar_exact_p(0, 6) == pytest.approx(2 / 64)  # 2 · 0.5^6
@@ -95,6 +105,7 @@ def test_results_json_and_junit_carry_severity_warnings_and_rank(tmp_path):
     assert "warnings" in first and "collision" in first
     assert doc["summary"]["pairs"][0]["a"] == "risky"
     assert "Paired differences" in index and "CCHD-avoidable" in index
+    assert "Reference-source study" not in index  # no lstm_mpc in this run
     junit = etree.parse(str(write_junit(tmp_path, info, fleet())))
     assert etree.XMLSchema(etree.parse(str(JUNIT_XSD))).validate(junit)
     failures = junit.findall(".//testcase/failure")

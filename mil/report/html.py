@@ -68,6 +68,41 @@ def _ranking_table(by_system: dict) -> str:
             f'{head}</tr></thead><tbody>{"".join(rows)}</tbody></table>')
 
 
+#: The system whose reference the study is about (docs/running.md).
+STUDY_SYSTEM = "lstm_mpc"
+
+
+def _study_table(pairs: list[dict], focus: str = STUDY_SYSTEM) -> str:
+    """Does the LSTM reference beat the others? ``focus`` − each other system, paired."""
+    rows = []
+    for p in pairs:
+        if focus not in (p["a"], p["b"]):
+            continue
+        other, sign = (p["b"], 1.0) if p["a"] == focus else (p["a"], -1.0)
+        cells = []
+        for m in ("min_ttc_s", "min_gap_m", "min_thw_s", "human_rmse_mps2"):
+            d = p["metrics"].get(m)
+            if d is None:
+                cells.append("<td>–</td>")
+                continue
+            lo, hi = sorted(sign * x for x in d["ci95"])
+            mark = " *" if lo > 0 or hi < 0 else ""
+            cells.append(f'<td class="num">{sign * d["mean_diff"]:+.3f} [{lo:+.3f}, {hi:+.3f}]'
+                         f"{mark}</td>")
+        f = p["fail_only"]
+        rows.append(f"<tr><td>{_esc(other)}</td>" + "".join(cells)
+                    + f'<td class="num">{f[focus]} / {f[other]} (p = {f["mcnemar_p"]:.3g})</td></tr>')
+    if not rows:
+        return ""
+    return (f"<h3>Reference-source study: {_esc(focus)} − each other system</h3>"
+            '<p class="hint">Mean paired difference per scenario with its bootstrap 95 % CI; '
+            "* the CI excludes 0. Higher TTC, gap and THW and lower human RMSE are better.</p>"
+            '<table class="sortable"><thead><tr><th>other system</th><th>Δ min TTC [s]</th>'
+            "<th>Δ min gap [m]</th><th>Δ min THW [s]</th><th>Δ human RMSE [m/s²]</th>"
+            f"<th>FAIL only {_esc(focus)} / only other (McNemar p)</th></tr></thead><tbody>"
+            + "".join(rows) + "</tbody></table>")
+
+
 def _pairs_table(pairs: list[dict]) -> str:
     """Per pair: mean paired difference a − b with its bootstrap 95 % CI, McNemar p."""
     rows = []
@@ -154,6 +189,7 @@ def index_html(info: RunInfo, results: list[dict], state: str) -> str:
     if len(systems) > 1:
         parts.append('<section id="comparison"><h2>Comparison across systems</h2>')
         parts.append(_ranking_table(s["by_system"]))
+        parts.append(_study_table(s["pairs"]))
         parts.append(_pairs_table(s["pairs"]))
         scen = sorted({r["scenario"] for r in results})
         by = {(r["scenario"], r["system"]): r for r in results}
