@@ -23,7 +23,8 @@ def cutin(tmp_path_factory) -> object:
                                     v_pv_mps=24.0, duration_s=8.0))
 
 
-@pytest.mark.parametrize("name", ["mpc", "human", "lstm", "lstm_mpc"])
+@pytest.mark.parametrize("name", ["mpc", "human", "lstm", "lstm_mpc", "cchd", "mpc_idm",
+                                  "mpc_cchd", "mpc_human", "mpc_persistence"])
 def test_fmu_loop_equals_in_process_loop(name, cutin):
     if name not in systems_available():
         pytest.skip("the predictor FMU needs trained weights in fmus/predictor/resources")

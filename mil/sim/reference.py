@@ -122,6 +122,44 @@ class _PredictorCore:
                      else np.interp(self.grid, self.h_sorted, p[self.order]))
 
 
+class _DriverCore:
+    """The driver FMU's logic (fmus/driver/driver_fmu.py) on its core."""
+
+    N_PLAN = 30
+    INPUTS = ("gap_m", "v_rel_mps", "v_mps", "pv_v_mps", "pv_intrusion_m", "has_target")
+
+    def __init__(self, params: dict):
+        from fmus.driver import driver_core
+
+        self.model = int(params.get("model", 1))
+        self.cchd = driver_core.CchdDriver()
+        self.idm = driver_core.IdmDriver(v_desired_mps=float(params.get("v_desired_mps", 30.0)))
+        self.times = 0.1 * np.arange(1, self.N_PLAN + 1)
+        self.inputs = {"gap_m": 200.0, "v_rel_mps": 0.0, "v_mps": 25.0, "pv_v_mps": 0.0,
+                       "pv_intrusion_m": -3.0, "has_target": False}
+        self.inputs.update({k: v for k, v in params.items() if k in self.inputs})
+        self.out = {"a_cmd_mps2": 0.0, "risk_perceived": False,
+                    **{f"a_plan_{k}": 0.0 for k in range(1, self.N_PLAN + 1)}}
+
+    def outputs(self) -> dict:
+        return dict(self.out)
+
+    def do_step(self, _t: float, h: float) -> None:
+        i = self.inputs
+        if self.model == 1:
+            c = self.cchd
+            c.observe(i["pv_intrusion_m"])
+            closing = i["v_mps"] > i["pv_v_mps"]
+            cmd, plan = c.command(closing), c.plan(self.times, closing)
+            risk = c.risk_at_s is not None
+            c.advance(h)
+        else:
+            args = (i["gap_m"], i["v_rel_mps"], i["v_mps"], bool(i["has_target"]))
+            cmd, plan, risk = self.idm.accel(*args), self.idm.plan(self.times, *args), False
+        self.out = {"a_cmd_mps2": cmd, "risk_perceived": risk,
+                    **{f"a_plan_{k}": float(plan[k - 1]) for k in range(1, self.N_PLAN + 1)}}
+
+
 def run_in_process(binding: _Binding) -> RunResult:
     """The binding's closed loop with the cores called directly (no FMI), same schedule."""
     cosim, system, sc = binding.cosim, binding.cosim.system, binding.scenario
@@ -134,6 +172,8 @@ def run_in_process(binding: _Binding) -> RunResult:
             cores[inst] = _PlantCore(params)
         elif kind == "controller":
             cores[inst] = _ControllerCore(params)
+        elif kind == "driver":
+            cores[inst] = _DriverCore(params)
         elif kind == "predictor":
             res = cosim.loaded[kind].unzip_dir / "resources" / "lstm"  # the FMU's weights
             cores[inst] = _PredictorCore(params, res)
