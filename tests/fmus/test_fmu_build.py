@@ -13,12 +13,12 @@ from fmus.predictor.predictor_core import write_random_resources
 from mil.cli import main
 
 
-@pytest.mark.parametrize("name", ["plant", "predictor", "controller"])
+@pytest.mark.parametrize("name", ["plant", "predictor", "controller", "driver"])
 def test_fmu_passes_fmpy_validation(fmu_paths, name):
     assert validate_fmu(str(fmu_paths[name])) == []
 
 
-@pytest.mark.parametrize("name", ["plant", "predictor", "controller"])
+@pytest.mark.parametrize("name", ["plant", "predictor", "controller", "driver"])
 def test_model_description_is_complete(fmu_paths, name):
     md = read_model_description(str(fmu_paths[name]))
     assert md.coSimulation.canGetAndSetFMUstate
@@ -37,7 +37,7 @@ def test_model_description_is_complete(fmu_paths, name):
 
 
 def test_controller_and_predictor_outputs_have_no_feedthrough(fmu_paths):
-    for name in ("controller", "predictor"):
+    for name in ("controller", "predictor", "driver"):
         md = read_model_description(str(fmu_paths[name]))
         assert all(u.dependencies == [] for u in md.outputs)
     plant = read_model_description(str(fmu_paths["plant"]))
@@ -94,11 +94,11 @@ def test_mil_build_command(tmp_path, capsys, predictor_resources):
     out = tmp_path / "fmus"
     assert main(["build", "--out", str(out), "--predictor-resources", str(res)]) == 0
     text = capsys.readouterr().out
-    assert text.count("built ") == 3
+    assert text.count("built ") == 4
     assert main(["build", "--out", str(out), "--predictor-resources", str(res)]) == 0
-    assert capsys.readouterr().out.count("reused") == 3
-    assert sorted(p.name for p in out.glob("*.fmu")) == ["controller.fmu", "plant.fmu",
-                                                         "predictor.fmu"]
+    assert capsys.readouterr().out.count("reused") == 4
+    assert sorted(p.name for p in out.glob("*.fmu")) == ["controller.fmu", "driver.fmu",
+                                                         "plant.fmu", "predictor.fmu"]
     assert main(["build", "--out", str(out), "--predictor-resources",
                  str(tmp_path / "missing")]) == 2
     assert "weights.npz" in capsys.readouterr().err
