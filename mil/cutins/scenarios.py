@@ -39,7 +39,7 @@ def default_criteria(event: pd.Series) -> dict[str, dict[str, float]]:
     ttc = float(event["ttc_at_cutin_s"])
     return {
         "no_collision": {},
-        # 1.5 s critical TTC (DESIGN.md §5), but never more than half of what the PV left.
+        # 1.5 s critical TTC (docs/criteria.md), but never more than half of what the PV left.
         "min_ttc_s": {"threshold": _floor(min(1.5, 0.5 * ttc))},
         "min_gap_m": {"threshold": _floor(min(2.0, 0.5 * float(event["gap_at_cutin_m"])))},
         # A THW below ISO 15622's tau_min = 0.8 s is imposed by the cut-in itself; the ACC
