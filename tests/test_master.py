@@ -23,7 +23,8 @@ def cutin(tmp_path_factory) -> object:
                                     v_pv_mps=24.0, duration_s=8.0))
 
 
-@pytest.mark.parametrize("name", ["mpc", "human", "lstm", "lstm_mpc"])
+@pytest.mark.parametrize("name", ["mpc", "human", "lstm", "lstm_mpc", "cchd", "mpc_idm",
+                                  "mpc_cchd", "mpc_human", "mpc_persistence"])
 def test_fmu_loop_equals_in_process_loop(name, cutin):
     if name not in systems_available():
         pytest.skip("the predictor FMU needs trained weights in fmus/predictor/resources")
@@ -31,7 +32,10 @@ def test_fmu_loop_equals_in_process_loop(name, cutin):
     fmu = binding.simulate()
     ref = binding.run_in_process()
     assert fmu.status == "ok", fmu.message
-    assert fmu.steps == ref.steps == 200
+    assert fmu.steps == ref.steps
+    # the recorded "human" keeps 28 m/s into the 24 m/s PV: the collision ends both runs
+    assert fmu.steps == (150 if name == "human" else 200), fmu.message
+    assert fmu.message == ref.message
     assert set(fmu.outputs) == set(ref.outputs)
     for key in sorted(set(fmu.outputs) - WALL_CLOCK):
         np.testing.assert_array_equal(fmu.outputs[key], ref.outputs[key], err_msg=key)

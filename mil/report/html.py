@@ -6,7 +6,7 @@ message from a scenario or an FMU is HTML-escaped, and the embedded JSON cannot 
 ``<script>`` element. ``junit.xml`` follows the Ant/Jenkins JUnit schema
 (tests/data/junit.xsd): one ``testsuite`` per system, one ``testcase`` per scenario ×
 criterion, ``failure`` for FAIL and ``error`` for ERROR. ``results.json`` (schema
-``mil.results/1``) has every verdict and metric and the provenance (versions, FMU, system
+``mil.results/2``) has every verdict and metric and the provenance (versions, FMU, system
 and scenario hashes, seed).
 """
 from __future__ import annotations
@@ -39,6 +39,97 @@ def _template(name: str) -> str:
     return resources.files("mil.report").joinpath("templates", name).read_text(encoding="utf-8")
 
 
+
+
+_RANK_NOTE = ("Ranked by safety first: collisions, then failures the UN R157 careful and "
+              "competent human driver avoids (CCHD-avoidable), then required failures, errors, "
+              "and the median minimum TTC; advisory criteria (warnings) do not rank.")
+
+
+def _ranking_table(by_system: dict) -> str:
+    rows = []
+    cols = ("min_ttc_s", "min_gap_m", "tet_s", "drac_mps2", "human_rmse_mps2")
+    for name in sorted(by_system, key=lambda n: by_system[n]["rank"]):
+        st = by_system[name]
+        pr = "–" if st["pass_rate"] is None else f"{100 * st['pass_rate']:.1f} %"
+        cells = "".join(f'<td class="num">{_esc(format_number(st["median"].get(m)))}</td>'
+                        for m in cols)
+        rows.append(f'<tr><td class="num">{st["rank"]}</td><td>{_esc(name)}</td>'
+                    f'<td class="num">{st["total"]}</td><td class="num">{st["collisions"]}</td>'
+                    f'<td class="num">{st["cchd_avoidable_failures"]}</td>'
+                    f'<td class="num">{st["required_failures"]}</td>'
+                    f'<td class="num">{st[ERROR]}</td><td class="num">{st["warnings"]}</td>'
+                    f'<td class="num">{_esc(pr)}</td>{cells}</tr>')
+    head = ("<th>rank</th><th>system</th><th>runs</th><th>collisions</th>"
+            "<th>CCHD-avoidable failures</th><th>required failures (FAIL)</th><th>errors</th>"
+            "<th>runs with warnings</th><th>pass rate</th>"
+            + "".join(f"<th>median {_esc(m)}</th>" for m in cols))
+    return (f'<p class="hint">{_esc(_RANK_NOTE)}</p><table class="sortable"><thead><tr>'
+            f'{head}</tr></thead><tbody>{"".join(rows)}</tbody></table>')
+
+
+#: The system whose reference the study is about (docs/running.md).
+STUDY_SYSTEM = "lstm_mpc"
+
+
+def _study_table(pairs: list[dict], focus: str = STUDY_SYSTEM) -> str:
+    """Does the LSTM reference beat the others? ``focus`` − each other system, paired."""
+    rows = []
+    for p in pairs:
+        if focus not in (p["a"], p["b"]):
+            continue
+        other, sign = (p["b"], 1.0) if p["a"] == focus else (p["a"], -1.0)
+        cells = []
+        for m in ("min_ttc_s", "min_gap_m", "min_thw_s", "human_rmse_mps2"):
+            d = p["metrics"].get(m)
+            if d is None:
+                cells.append("<td>–</td>")
+                continue
+            lo, hi = sorted(sign * x for x in d["ci95"])
+            mark = " *" if lo > 0 or hi < 0 else ""
+            cells.append(f'<td class="num">{sign * d["mean_diff"]:+.3f} [{lo:+.3f}, {hi:+.3f}]'
+                         f"{mark}</td>")
+        f = p["fail_only"]
+        rows.append(f"<tr><td>{_esc(other)}</td>" + "".join(cells)
+                    + f'<td class="num">{f[focus]} / {f[other]} (p = {f["mcnemar_p"]:.3g})</td></tr>')
+    if not rows:
+        return ""
+    return (f"<h3>Reference-source study: {_esc(focus)} − each other system</h3>"
+            '<p class="hint">Mean paired difference per scenario with its bootstrap 95 % CI; '
+            "* the CI excludes 0. Higher TTC, gap and THW and lower human RMSE are better.</p>"
+            '<table class="sortable"><thead><tr><th>other system</th><th>Δ min TTC [s]</th>'
+            "<th>Δ min gap [m]</th><th>Δ min THW [s]</th><th>Δ human RMSE [m/s²]</th>"
+            f"<th>FAIL only {_esc(focus)} / only other (McNemar p)</th></tr></thead><tbody>"
+            + "".join(rows) + "</tbody></table>")
+
+
+def _pairs_table(pairs: list[dict]) -> str:
+    """Per pair: mean paired difference a − b with its bootstrap 95 % CI, McNemar p."""
+    rows = []
+    for p in pairs:
+        cells = []
+        for m in ("min_ttc_s", "min_gap_m", "human_rmse_mps2"):
+            d = p["metrics"].get(m)
+            if d is None:
+                cells.append("<td>–</td>")
+                continue
+            lo, hi = d["ci95"]
+            fav = f" → {d['favours']}" if d["favours"] else ""
+            cells.append(f'<td class="num">{d["mean_diff"]:+.3f} [{lo:+.3f}, {hi:+.3f}]'
+                         f"{_esc(fav)}</td>")
+        f, c = p["fail_only"], p["collision_only"]
+        rows.append(f"<tr><td>{_esc(p['a'])}</td><td>{_esc(p['b'])}</td>"
+                    f'<td class="num">{p["scenarios"]}</td>' + "".join(cells)
+                    + f'<td class="num">{f[p["a"]]} / {f[p["b"]]} (p = {f["mcnemar_p"]:.3g})</td>'
+                    f'<td class="num">{c[p["a"]]} / {c[p["b"]]} (p = {c["mcnemar_p"]:.3g})</td>'
+                    "</tr>")
+    return ('<h3>Paired differences (a − b per scenario, bootstrap 95 % CI over scenarios; '
+            'McNemar exact test on discordant verdicts)</h3><p class="hint">min TTC capped at '
+            '10 s; "→ x": the CI excludes 0 in favour of x.</p><table class="sortable">'
+            "<thead><tr><th>a</th><th>b</th><th>scenarios</th><th>Δ min TTC [s]</th>"
+            "<th>Δ min gap [m]</th><th>Δ human RMSE [m/s²]</th><th>FAIL only a / only b</th>"
+            "<th>collision only a / only b</th></tr></thead><tbody>"
+            + "".join(rows) + "</tbody></table>")
 
 
 def _badge(status: str) -> str:
@@ -97,25 +188,9 @@ def index_html(info: RunInfo, results: list[dict], state: str) -> str:
     systems = sorted(s["by_system"])
     if len(systems) > 1:
         parts.append('<section id="comparison"><h2>Comparison across systems</h2>')
-        parts.append('<table class="sortable"><thead><tr><th>system</th><th>runs</th>'
-                     '<th>pass</th><th>fail</th><th>error</th><th>pass rate</th>'
-                     + "".join(f"<th>median {_esc(m)}</th>" for m in KEY_METRICS[:4])
-                     + "</tr></thead><tbody>")
-        for name in systems:
-            st = s["by_system"][name]
-            rs = [r for r in results if r["system"] == name]
-            cells = []
-            for m in KEY_METRICS[:4]:
-                vals = sorted(_float(r["metrics"].get(m)) for r in rs
-                              if r["metrics"].get(m) is not None)
-                med = vals[len(vals) // 2] if vals else None
-                cells.append(f'<td class="num">{_esc(format_number(med))}</td>')
-            pr = "–" if st["pass_rate"] is None else f"{100 * st['pass_rate']:.1f} %"
-            parts.append(f"<tr><td>{_esc(name)}</td><td class=\"num\">{st['total']}</td>"
-                         f"<td class=\"num\">{st[PASS]}</td><td class=\"num\">{st[FAIL]}</td>"
-                         f"<td class=\"num\">{st[ERROR]}</td><td class=\"num\">{_esc(pr)}</td>"
-                         + "".join(cells) + "</tr>")
-        parts.append("</tbody></table>")
+        parts.append(_ranking_table(s["by_system"]))
+        parts.append(_study_table(s["pairs"]))
+        parts.append(_pairs_table(s["pairs"]))
         scen = sorted({r["scenario"] for r in results})
         by = {(r["scenario"], r["system"]): r for r in results}
         parts.append('<table class="sortable"><thead><tr><th>scenario</th>'
@@ -149,13 +224,14 @@ def index_html(info: RunInfo, results: list[dict], state: str) -> str:
                  '<table class="sortable" id="scenario-table"><thead><tr><th>scenario</th>'
                  "<th>system</th><th>verdict</th>"
                  + "".join(f"<th>{_esc(m)}</th>" for m in KEY_METRICS)
-                 + "<th>message</th></tr></thead><tbody>")
+                 + "<th>warnings</th><th>message</th></tr></thead><tbody>")
     for r in sorted(results, key=lambda r: (r["scenario"], r["system"])):
         parts.append(
             f'<tr><td><a href="scenarios/{_esc(page_name(r["scenario"]))}">'
             f'{_esc(r["scenario"])}</a></td><td>{_esc(r["system"])}</td>'
             f'<td data-sort="{_esc(r["status"])}">{_badge(r["status"])}</td>'
             + "".join(_metric_cell(r, m) for m in KEY_METRICS)
+            + f'<td class="msg">{_esc(", ".join(r.get("warnings") or []))}</td>'
             + f'<td class="msg">{_esc(r["message"])}</td></tr>')
     parts.append("</tbody></table></section>")
     parts.append(_provenance_html(info))
@@ -296,10 +372,19 @@ def scenario_html(info: RunInfo, scenario: str, results: list[dict]) -> str:
                      f'<h2>System {_esc(r["system"])} {_badge(r["status"])}</h2>')
         if r["message"]:
             parts.append(f'<p class="msg">{_esc(r["message"])}</p>')
-        parts.append("<table><tr><th>criterion</th><th>verdict</th><th>value</th>"
-                     "<th>required</th><th>unit</th><th>note</th></tr>")
+        if r.get("collision"):
+            c = r["collision"]
+            parts.append(f'<p class="msg">Collision at t = {_esc(format_number(c["t_s"]))} s, '
+                         f'impact speed {_esc(format_number(c["impact_speed_mps"]))} m/s: the '
+                         "run ends there.</p>")
+        if r.get("warnings"):
+            parts.append(f'<p class="msg">Warnings (advisory, do not fail the run): '
+                         f'{_esc(", ".join(r["warnings"]))}</p>')
+        parts.append("<table><tr><th>criterion</th><th>severity</th><th>verdict</th>"
+                     "<th>value</th><th>required</th><th>unit</th><th>note</th></tr>")
         for v in r["verdicts"]:
-            parts.append(f"<tr><td>{_esc(v['name'])}</td><td>{_badge(v['status'])}</td>"
+            parts.append(f"<tr><td>{_esc(v['name'])}</td><td>{_esc(v.get('severity', ''))}</td>"
+                         f"<td>{_badge(v['status'])}</td>"
                          f"<td class=\"num\">{_esc(format_number(v['value']))}</td>"
                          f"<td>{_esc(v['comparison'])} {_esc(format_number(v['threshold']))}</td>"
                          f"<td>{_esc(v['unit'])}</td><td class=\"msg\">{_esc(v['message'])}</td>"

@@ -11,7 +11,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
+
+from mil.criteria import criteria_parameters
 
 SCHEMA = "mil.scenario/1"
 
@@ -29,22 +32,22 @@ TRAJECTORY_COLUMNS = (
     "sv_a_mps2",
 )
 _IN_LANE_COLUMNS = ("leader_in_lane", "pv_in_lane")
+
+#: ACC target acquisition, the same for every system (docs/running.md): the PV becomes a
+#: target ``PERCEPTION_DELAY_S`` after its lateral intrusion into the SV's lane first reaches
+#: ``ACQUIRE_INTRUSION_M`` (UN R157 §5.2.5.2 takes the cut-in from 0.3 m intrusion, as we read
+#: it), or when it is in the lane by laneId, whichever comes first.
+ACQUIRE_INTRUSION_M = 0.3
+PERCEPTION_DELAY_S = 0.3  # team choice: object confirmation over a few sensor cycles
+#: Columns derived from the file's by :func:`derived_series` (never written).
+DERIVED_COLUMNS = ("pv_acquired",)  # and sv_a_future_1 … sv_a_future_30
+_FUTURE_RE = re.compile(r"^sv_a_future_(\d+)$")
+FUTURE_STEP_S = 0.1  # the MPC's reference grid
 _SPEED_COLUMNS = ("leader_v_mps", "pv_v_mps", "sv_v_mps")
 
-#: Criterion name -> (required parameters, optional parameters). mil.criteria implements
-#: exactly these (docs/scenario.md says what each one measures).
-KNOWN_CRITERIA: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "no_collision": ((), ()),
-    "min_ttc_s": (("threshold",), ()),
-    "min_gap_m": (("threshold",), ()),
-    "min_thw_s": (("threshold",), ()),
-    "time_gap_recovery_s": (("threshold", "time_gap_s"), ()),
-    "max_decel_mps2": (("threshold",), ()),
-    "max_accel_mps2": (("threshold",), ()),
-    "max_jerk_mps3": (("threshold",), ("window_s",)),
-    "human_rmse_mps2": (("threshold",), ()),
-    "un_r157_avoidable": ((), ()),
-}
+#: Criterion name -> (required parameters, optional parameters), from the one registry
+#: (mil.criteria.CRITERIA); every criterion also takes ``severity: required | advisory``.
+KNOWN_CRITERIA: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = criteria_parameters()
 
 SOURCE_KINDS = ("synthetic", "highd")
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
@@ -104,7 +107,7 @@ class Scenario:
     trajectory_file: str  # relative to the YAML file
     leader: ReplayedVehicle | None
     pv: ReplayedVehicle
-    criteria: dict[str, dict[str, float]]
+    criteria: dict[str, dict[str, float | str]]  # severity: a string
     trajectory: pd.DataFrame
     cutin: dict[str, float] = field(default_factory=dict)
     schema: str = SCHEMA
@@ -153,12 +156,45 @@ class Scenario:
                     "pv": {"id": int(self.pv.id), "length_m": _f(self.pv.length_m)},
                 },
                 "criteria": {
-                    name: {k: _f(v) for k, v in params.items()}
+                    name: {k: v if isinstance(v, str) else _f(v) for k, v in params.items()}
                     for name, params in self.criteria.items()
                 },
             }
         )
         return doc
+
+
+def derived_series(scenario: Scenario, name: str) -> np.ndarray:
+    """A column derived from the scenario's trajectory (not stored in the file).
+
+    - ``pv_acquired`` (0/1: the PV is the ACC's target candidate): from
+      ``PERCEPTION_DELAY_S`` after its intrusion first reaches ``ACQUIRE_INTRUSION_M`` on, or
+      while ``pv_in_lane``; without a ``pv_intrusion_m`` column it is ``pv_in_lane``;
+    - ``sv_a_future_<k>`` (k = 1 … 30): the recorded human's acceleration at t + 0.1·k s,
+      held at its last value beyond the end (an oracle reference for the MPC).
+    """
+    traj = scenario.trajectory
+    if name == "pv_acquired":
+        acquired = traj["pv_in_lane"].to_numpy(dtype=float) > 0.5
+        if "pv_intrusion_m" in traj.columns:
+            reached = np.flatnonzero(traj["pv_intrusion_m"].to_numpy(dtype=float)
+                                     >= ACQUIRE_INTRUSION_M)
+            if reached.size:
+                # the delay rounded up to whole steps (0.3 s at 0.04 s: 8 steps, 0.32 s)
+                delay = math.ceil(PERCEPTION_DELAY_S / scenario.step_size_s - 1e-9)
+                acquired[reached[0] + delay:] = True
+        return acquired.astype(float)
+    m = _FUTURE_RE.match(name)
+    if m and 1 <= int(m.group(1)) <= 30:
+        a = traj["sv_a_mps2"].to_numpy(dtype=float)
+        shift = int(round(FUTURE_STEP_S * int(m.group(1)) / scenario.step_size_s))
+        return np.concatenate([a[shift:], np.full(min(shift, len(a)), a[-1])])[: len(a)]
+    raise KeyError(name)
+
+
+def is_derived(name: str) -> bool:
+    m = _FUTURE_RE.match(name)
+    return name in DERIVED_COLUMNS or bool(m and 1 <= int(m.group(1)) <= 30)
 
 
 def _f(x: float, digits: int = 4) -> float:

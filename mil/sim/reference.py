@@ -122,6 +122,44 @@ class _PredictorCore:
                      else np.interp(self.grid, self.h_sorted, p[self.order]))
 
 
+class _DriverCore:
+    """The driver FMU's logic (fmus/driver/driver_fmu.py) on its core."""
+
+    N_PLAN = 30
+    INPUTS = ("gap_m", "v_rel_mps", "v_mps", "pv_v_mps", "pv_intrusion_m", "has_target")
+
+    def __init__(self, params: dict):
+        from fmus.driver import driver_core
+
+        self.model = int(params.get("model", 1))
+        self.cchd = driver_core.CchdDriver()
+        self.idm = driver_core.IdmDriver(v_desired_mps=float(params.get("v_desired_mps", 30.0)))
+        self.times = 0.1 * np.arange(1, self.N_PLAN + 1)
+        self.inputs = {"gap_m": 200.0, "v_rel_mps": 0.0, "v_mps": 25.0, "pv_v_mps": 0.0,
+                       "pv_intrusion_m": -3.0, "has_target": False}
+        self.inputs.update({k: v for k, v in params.items() if k in self.inputs})
+        self.out = {"a_cmd_mps2": 0.0, "risk_perceived": False,
+                    **{f"a_plan_{k}": 0.0 for k in range(1, self.N_PLAN + 1)}}
+
+    def outputs(self) -> dict:
+        return dict(self.out)
+
+    def do_step(self, _t: float, h: float) -> None:
+        i = self.inputs
+        if self.model == 1:
+            c = self.cchd
+            c.observe(i["pv_intrusion_m"])
+            closing = i["v_mps"] > i["pv_v_mps"]
+            cmd, plan = c.command(closing), c.plan(self.times, closing)
+            risk = c.risk_at_s is not None
+            c.advance(h)
+        else:
+            args = (i["gap_m"], i["v_rel_mps"], i["v_mps"], bool(i["has_target"]))
+            cmd, plan, risk = self.idm.accel(*args), self.idm.plan(self.times, *args), False
+        self.out = {"a_cmd_mps2": cmd, "risk_perceived": risk,
+                    **{f"a_plan_{k}": float(plan[k - 1]) for k in range(1, self.N_PLAN + 1)}}
+
+
 def run_in_process(binding: _Binding) -> RunResult:
     """The binding's closed loop with the cores called directly (no FMI), same schedule."""
     cosim, system, sc = binding.cosim, binding.cosim.system, binding.scenario
@@ -134,6 +172,8 @@ def run_in_process(binding: _Binding) -> RunResult:
             cores[inst] = _PlantCore(params)
         elif kind == "controller":
             cores[inst] = _ControllerCore(params)
+        elif kind == "driver":
+            cores[inst] = _DriverCore(params)
         elif kind == "predictor":
             res = cosim.loaded[kind].unzip_dir / "resources" / "lstm"  # the FMU's weights
             cores[inst] = _PredictorCore(params, res)
@@ -159,14 +199,19 @@ def run_in_process(binding: _Binding) -> RunResult:
         records.append({f"{i}.{k}": float(v) for i in cosim.order for k, v in values[i].items()})
 
     exchange(0)
+    contact = system.signals.get("collision", "")  # a collision ends the run (as the master)
+    steps, message = n, ""
     for k in range(n):
         for inst in cosim.order:
             cores[inst].do_step(k * h, h)
         exchange(k + 1)
+        if records[-1].get(contact, 0.0) > 0.5:
+            steps, message = k + 1, f"the run ends at the collision at t = {(k + 1) * h:.2f} s"
+            break
     names = list(records[0])
     outputs = {name: np.array([r[name] for r in records]) for name in names}
-    t_s = np.arange(n + 1) * h
-    signals = binding._signals(outputs, n + 1)
+    t_s = np.arange(steps + 1) * h
+    signals = binding._signals(outputs, steps + 1)
     signals["t_s"] = t_s
-    return RunResult(sc.name, system.name, "ok", "", t_s, outputs, signals, [],
-                     time.perf_counter() - t0, n)
+    return RunResult(sc.name, system.name, "ok", message, t_s, outputs, signals, [],
+                     time.perf_counter() - t0, steps)
