@@ -26,13 +26,32 @@ class Problem:
     rows: str | None = None  # e.g. "rows 3, 17, 44" for tabular data
 
     def __str__(self) -> str:
-        where = f"{self.file}: {self.field}" if self.field else self.file
+        # One rule for every message: control characters escaped, every part bounded
+        # (values inside messages are already shortened by mil.validation.shorten).
+        file = _printable(self.file, 300)
+        where = f"{file}: {_printable(self.field, 160)}" if self.field else file
         if self.rows:
-            where += f" ({self.rows})"
-        text = f"{where}: {self.message}"
+            where += f" ({_printable(self.rows, 160)})"
+        text = f"{where}: {_printable(self.message, 600)}"
         if self.expected:
-            text += f" (expected {self.expected})"
+            text += f" (expected {_printable(self.expected, 300)})"
         return text
+
+
+def printable(text: object, limit: int | None = None) -> str:
+    """``text`` with control and other non-printable characters escaped (``\\x1b``,
+    ``\\n``, undecodable file-name bytes as ``\\udcff``); cut to ``limit`` characters
+    (+ the full length) when longer."""
+    s = text if isinstance(text, str) else str(text)
+    full = len(s)
+    if limit is not None and full > limit:
+        s = s[:limit]
+    if not s.isprintable():
+        s = "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in s)
+    return f"{s}… ({full:,} characters)" if limit is not None and full > limit else s
+
+
+_printable = printable
 
 
 class MilError(Exception):
@@ -56,7 +75,8 @@ class InputError(MilError):
 
     def __init__(self, message: str, *, file: str | None = None, field: str | None = None):
         self.file, self.field = file, field
-        where = ": ".join(x for x in (file, field) if x)
+        where = ": ".join(_printable(x, 300) for x in (file, field) if x)
+        message = _printable(message, 600)
         super().__init__(f"{where}: {message}" if where else message)
 
 

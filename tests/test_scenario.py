@@ -219,7 +219,7 @@ def test_not_yaml(tmp_path: Path):
 
 def test_missing_file(tmp_path: Path):
     msg = problems_of(tmp_path / "absent.yaml")
-    assert "absent.yaml" in msg and "does not exist" in msg
+    assert "absent.yaml" in msg and "not found" in msg
 
 
 def test_every_problem_reported_at_once(good: Path):

@@ -29,6 +29,7 @@ from fmus.predictor.predictor_core import (
     compute_features,
 )
 from mil.errors import InputError, Problem, ValidationError
+from mil.validation import line_list
 
 #: Selectable feature sets (``--features NAME`` or a comma-separated list of names).
 FEATURE_SETS: dict[str, tuple[str, ...]] = {"study": STUDY_FEATURES, "relative": DEFAULT_FEATURES}
@@ -133,12 +134,6 @@ def _read_csv(path: Path, required: tuple[str, ...]) -> pd.DataFrame:
     return df
 
 
-def _rows(index: np.ndarray, limit: int = 8) -> str:
-    rows = [str(int(i) + 2) for i in index[:limit]]  # +2: header line, 1-based lines
-    more = f" and {len(index) - limit} more" if len(index) > limit else ""
-    return "lines " + ", ".join(rows) + more
-
-
 def load_dataset(
     data_dir: str | Path,
     features: str | list[str] = DEFAULT_FEATURE_SET,
@@ -162,18 +157,18 @@ def load_dataset(
         bad = np.flatnonzero(~np.isfinite(values.to_numpy(dtype=float)))
         if bad.size:
             problems.append(Problem(str(ft_path), col, "NaN, inf or non-numeric value",
-                                    "a finite number", _rows(bad)))
+                                    "a finite number", line_list(bad)))
         table[col] = values
     known = set(events["event_id"].astype(str))
     table["event_id"] = table["event_id"].astype(str)
     unknown = np.flatnonzero(~table["event_id"].isin(known).to_numpy())
     if unknown.size:
         problems.append(Problem(str(ft_path), "event_id", "event not listed in events.csv",
-                                None, _rows(unknown)))
+                                None, line_list(unknown)))
     dup = np.flatnonzero(table.duplicated(["event_id", "frame"]).to_numpy())
     if dup.size:
         problems.append(Problem(str(ft_path), "frame", "duplicate frame within an event", None,
-                                _rows(dup)))
+                                line_list(dup)))
     if problems:
         raise ValidationError(problems)
 
@@ -182,7 +177,7 @@ def load_dataset(
     if gaps.any():
         raise ValidationError([Problem(str(ft_path), "frame", "frames of an event are not "
                                        "contiguous", "consecutive frames (25 Hz)",
-                                       _rows(np.sort(table.index.to_numpy()[gaps])))])
+                                       line_list(np.sort(table.index.to_numpy()[gaps])))])
     meta = events.assign(event_id=events["event_id"].astype(str)).set_index("event_id")
     # Without a split_key every event is its own group.
     split_keys = meta["split_key"].astype(str) if "split_key" in meta else \

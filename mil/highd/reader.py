@@ -38,12 +38,12 @@ from mil.highd.schema import (
 )
 from mil.highd.validate import (
     _cross_check,
-    _line_list,
     _read_csv,
     _validate_recording_meta,
     _validate_tracks,
     _validate_tracks_meta,
 )
+from mil.validation import Checker, line_list
 
 # ---------------------------------------------------------------------------- result
 
@@ -170,29 +170,27 @@ def read_recording(path: str | Path, recording_id: int | None = None, *,
 
 
 def _read_validated(folder: Path, rid: int, files: dict[str, Path]) -> Recording:
-    problems: list[Problem] = []
+    ck = Checker(folder)
     text = {"month": str, "weekDay": str, "startTime": str,
             "upperLaneMarkings": str, "lowerLaneMarkings": str}
-    frames = {kind: _read_csv(files[kind], problems, text if kind == "recordingMeta" else None)
+    frames = {kind: _read_csv(files[kind], ck, text if kind == "recordingMeta" else None)
               for kind in _KINDS}
 
     rec_meta = _validate_recording_meta(frames["recordingMeta"], files["recordingMeta"], rid,
-                                        problems)
-    vehicles = _validate_tracks_meta(frames["tracksMeta"], files["tracksMeta"], problems)
-    tracks = _validate_tracks(frames["tracks"], files["tracks"], problems)
+                                        ck)
+    vehicles = _validate_tracks_meta(frames["tracksMeta"], files["tracksMeta"], ck)
+    tracks = _validate_tracks(frames["tracks"], files["tracks"], ck)
     if tracks is not None and vehicles is not None:
-        _cross_check(tracks, vehicles, files, problems)
+        _cross_check(tracks, vehicles, files, ck)
     if tracks is not None and rec_meta is not None:
         n_lane_ids = len(rec_meta["upper_lane_markings"]) + len(rec_meta["lower_lane_markings"]) + 1
         lane = tracks["laneId"].to_numpy()
         bad = (lane < 1) | (lane > n_lane_ids)
         if bad.any():
-            problems.append(Problem(str(files["tracks"]), "laneId", "outside the lane markings",
-                                    f"1..{n_lane_ids} (areas between the recordingMeta lane "
-                                    "markings, outer areas and median included)",
-                                    _line_list(np.sort(tracks.index.to_numpy()[bad]))))
-    if problems:
-        raise ValidationError(problems)
+            ck.add("laneId", "outside the lane markings", f"1..{n_lane_ids} (areas between the recordingMeta lane "
+                                    "markings, outer areas and median included)", line_list(np.sort(tracks.index.to_numpy()[bad])), file=str(files["tracks"]))
+    if ck.problems:
+        raise ValidationError(ck.problems)
     return _normalise(rid, folder, files, tracks, vehicles, rec_meta)
 
 

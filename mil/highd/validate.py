@@ -1,16 +1,13 @@
 """Validation of the three highD files: every problem at once, naming file, column, lines."""
 from __future__ import annotations
 
-import warnings
 from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from mil.errors import Problem
 from mil.highd.schema import (
-    _MAX_LISTED_ROWS,
     NEIGHBOUR_COLUMNS,
     RECORDING_META_COLUMNS,
     RECORDING_META_FIELDS,
@@ -21,59 +18,39 @@ from mil.highd.schema import (
     TRACKS_META_INT_COLUMNS,
     VEHICLE_CLASSES,
 )
+from mil.validation import Checker, line_list, read_csv, shorten
 
 
-def _line_list(index: Iterable[int]) -> str:
-    """'lines 2, 5, 9 (+3 more)' — file line numbers (header is line 1) of data rows."""
-    idx = np.asarray(list(index) if not isinstance(index, np.ndarray) else index)
-    lines = idx + 2
-    shown = ", ".join(str(int(v)) for v in lines[:_MAX_LISTED_ROWS])
-    more = len(lines) - _MAX_LISTED_ROWS
-    word = "line" if len(lines) == 1 else "lines"
-    return f"{word} {shown}" + (f" (+{more} more)" if more > 0 else "")
-
-
-def _read_csv(path: Path, problems: list[Problem],
-              dtype: dict | None = None) -> pd.DataFrame | None:
-    name = str(path)
-    if not path.exists():
-        problems.append(Problem(name, "", "file not found", "the three files XX_tracks.csv, "
-                                "XX_tracksMeta.csv, XX_recordingMeta.csv of the recording"))
-        return None
-    if path.stat().st_size == 0:
-        problems.append(Problem(name, "", "file is empty", "a header line and data rows"))
-        return None
-    try:
-        # pandas' default chunked C parser is the fastest here (low_memory=False or explicit
-        # dtypes measured 10-40 % slower on the 45 MB tracks file); a column it cannot type
-        # consistently comes back as object and is reported by _coerce_numeric.
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", pd.errors.DtypeWarning)
-            df = pd.read_csv(path, dtype=dtype)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        problems.append(Problem(name, "", f"not a readable CSV file ({exc})"))
+def _read_csv(path: Path, ck: Checker, dtype: dict | None = None) -> pd.DataFrame | None:
+    # pandas' default chunked C parser is the fastest here (low_memory=False or explicit
+    # dtypes measured 10-40 % slower on the 45 MB tracks file); a column it cannot type
+    # consistently comes back as object and is reported by _coerce_numeric.
+    expected = ("the three files XX_tracks.csv, XX_tracksMeta.csv, XX_recordingMeta.csv of "
+                "the recording")
+    n_before = len(ck.problems)
+    df = read_csv(path, "highd", ck, expected=expected, dtype=dtype)
+    if df is None or len(ck.problems) > n_before:
         return None
     if len(df) == 0:
-        problems.append(Problem(name, "", "file has no data rows", "one row per record"))
+        ck.add("", "file has no data rows", "one row per record", file=path)
         return None
     return df
 
 
 def _check_columns(df: pd.DataFrame, columns: Iterable[str], name: str,
-                   problems: list[Problem]) -> list[str]:
+                   ck: Checker) -> list[str]:
     """Report missing columns; return the present ones."""
     present = []
     for col in columns:
         if col in df.columns:
             present.append(col)
         else:
-            problems.append(Problem(name, col, "missing column",
-                                    f"the highD columns {', '.join(columns)}"))
+            ck.add(col, "missing column", f"the highD columns {', '.join(columns)}", file=name)
     return present
 
 
 def _coerce_numeric(df: pd.DataFrame, columns: Iterable[str], int_columns: frozenset[str],
-                    name: str, problems: list[Problem]) -> bool:
+                    name: str, ck: Checker) -> bool:
     """Make ``columns`` numeric in place; report unparseable values, NaN, non-integers.
 
     Returns True when every column is clean (numeric, finite, integral where required).
@@ -99,24 +76,19 @@ def _coerce_numeric(df: pd.DataFrame, columns: Iterable[str], int_columns: froze
             bad = num.isna().to_numpy() & s.notna().to_numpy()
             if bad.any():
                 sample = s[bad].iloc[0]
-                problems.append(Problem(name, col, f"not a number (e.g. {sample!r})",
-                                        "integer" if col in int_columns else "a number",
-                                        _line_list(np.flatnonzero(bad))))
+                ck.add(col, f"not a number (e.g. {shorten(sample)})", "integer" if col in int_columns else "a number", line_list(np.flatnonzero(bad)), file=name)
                 ok = False
             s = num
         values = s.to_numpy(dtype=float)
         nan = ~np.isfinite(values)
         if nan.any():
-            problems.append(Problem(name, col, "missing value (NaN/empty/inf)",
-                                    "a value in every row (highD uses 0 as 'none')",
-                                    _line_list(np.flatnonzero(nan))))
+            ck.add(col, "missing value (NaN/empty/inf)", "a value in every row (highD uses 0 as 'none')", line_list(np.flatnonzero(nan)), file=name)
             ok = False
         frac = np.zeros(len(values), dtype=bool)
         if col in int_columns:
             frac = np.isfinite(values) & (values != np.round(values))
             if frac.any():
-                problems.append(Problem(name, col, "not an integer", "integer",
-                                        _line_list(np.flatnonzero(frac))))
+                ck.add(col, "not an integer", "integer", line_list(np.flatnonzero(frac)), file=name)
                 ok = False
         if col in int_columns and not (nan.any() or frac.any()):
             df[col] = values.astype(np.int64)
@@ -126,7 +98,7 @@ def _coerce_numeric(df: pd.DataFrame, columns: Iterable[str], int_columns: froze
 
 
 def parse_lane_markings(text: object, name: str, field_name: str,
-                        problems: list[Problem]) -> tuple[float, ...] | None:
+                        ck: Checker) -> tuple[float, ...] | None:
     """Parse highD's ';'-joined lane marking y positions; report malformed ones."""
     expected = "at least two increasing y positions in metres joined by ';', e.g. 8.51;12.59;16.43"
     if not isinstance(text, str):
@@ -135,43 +107,40 @@ def parse_lane_markings(text: object, name: str, field_name: str,
     try:
         values = tuple(float(p) for p in parts)
     except ValueError:
-        problems.append(Problem(name, field_name, f"malformed lane markings {text!r}", expected))
+        ck.add(field_name, f"malformed lane markings {shorten(text)}", expected, file=name)
         return None
     if len(values) < 2 or not all(np.isfinite(values)) or np.any(np.diff(values) <= 0):
-        problems.append(Problem(name, field_name, f"malformed lane markings {text!r}", expected))
+        ck.add(field_name, f"malformed lane markings {shorten(text)}", expected, file=name)
         return None
     return values
 
 
 
 def _validate_recording_meta(df: pd.DataFrame | None, path: Path, rid: int,
-                             problems: list[Problem]) -> dict | None:
+                             ck: Checker) -> dict | None:
     if df is None:
         return None
     name = str(path)
-    n_before = len(problems)
-    present = _check_columns(df, RECORDING_META_COLUMNS, name, problems)
+    n_before = len(ck.problems)
+    present = _check_columns(df, RECORDING_META_COLUMNS, name, ck)
     if len(df) != 1:
-        problems.append(Problem(name, "", f"{len(df)} data rows", "exactly one row"))
+        ck.add("", f"{len(df)} data rows", "exactly one row", file=name)
     numeric = [c for c in RECORDING_META_NUMERIC if c in present]
     _coerce_numeric(df, numeric, frozenset(("id", "numVehicles", "numCars", "numTrucks")),
-                    name, problems)
-    if len(problems) > n_before:
+                    name, ck)
+    if len(ck.problems) > n_before:
         return None
     row = df.iloc[0]
     if int(row["id"]) != rid:
-        problems.append(Problem(name, "id", f"recording id {int(row['id'])} in a file named "
-                                f"for recording {rid}", str(rid)))
+        ck.add("id", f"recording id {int(row['id'])} in a file named "
+                                f"for recording {rid}", str(rid), file=name)
     if not float(row["frameRate"]) > 0:
-        problems.append(Problem(name, "frameRate", f"{row['frameRate']} is not positive",
-                                "frames per second > 0 (highD: 25)"))
-    upper = parse_lane_markings(row["upperLaneMarkings"], name, "upperLaneMarkings", problems)
-    lower = parse_lane_markings(row["lowerLaneMarkings"], name, "lowerLaneMarkings", problems)
+        ck.add("frameRate", f"{row['frameRate']} is not positive", "frames per second > 0 (highD: 25)", file=name)
+    upper = parse_lane_markings(row["upperLaneMarkings"], name, "upperLaneMarkings", ck)
+    lower = parse_lane_markings(row["lowerLaneMarkings"], name, "lowerLaneMarkings", ck)
     if upper and lower and upper[-1] >= lower[0]:
-        problems.append(Problem(name, "upperLaneMarkings/lowerLaneMarkings",
-                                "upper lane markings overlap the lower ones",
-                                "every upper marking above (smaller y than) the lower ones"))
-    if len(problems) > n_before:
+        ck.add("upperLaneMarkings/lowerLaneMarkings", "upper lane markings overlap the lower ones", "every upper marking above (smaller y than) the lower ones", file=name)
+    if len(ck.problems) > n_before:
         return None
     meta = {RECORDING_META_FIELDS[c]: row[c] for c in RECORDING_META_COLUMNS}
     for k, v in meta.items():
@@ -181,53 +150,47 @@ def _validate_recording_meta(df: pd.DataFrame | None, path: Path, rid: int,
     return meta
 
 
-def _check_sizes(df: pd.DataFrame, name: str, problems: list[Problem]) -> None:
+def _check_sizes(df: pd.DataFrame, name: str, ck: Checker) -> None:
     """Vehicle sizes (both files carry them) must be positive."""
     bad = (df["width"].to_numpy() <= 0) | (df["height"].to_numpy() <= 0)
     if bad.any():
-        problems.append(Problem(name, "width/height", "vehicle size not positive",
-                                "length (width) and width (height) > 0 m",
-                                _line_list(np.flatnonzero(bad))))
+        ck.add("width/height", "vehicle size not positive", "length (width) and width (height) > 0 m", line_list(np.flatnonzero(bad)), file=name)
 
 
 def _validate_tracks_meta(df: pd.DataFrame | None, path: Path,
-                          problems: list[Problem]) -> pd.DataFrame | None:
+                          ck: Checker) -> pd.DataFrame | None:
     if df is None:
         return None
     name = str(path)
-    n_before = len(problems)
-    present = _check_columns(df, TRACKS_META_COLUMNS, name, problems)
+    n_before = len(ck.problems)
+    present = _check_columns(df, TRACKS_META_COLUMNS, name, ck)
     numeric = [c for c in present if c != "class"]
-    _coerce_numeric(df, numeric, TRACKS_META_INT_COLUMNS, name, problems)
-    if len(problems) > n_before:
+    _coerce_numeric(df, numeric, TRACKS_META_INT_COLUMNS, name, ck)
+    if len(ck.problems) > n_before:
         return None
     bad = ~df["class"].isin(VEHICLE_CLASSES).to_numpy()
     if bad.any():
-        problems.append(Problem(name, "class", f"unknown class {df['class'][bad].iloc[0]!r}",
-                                " or ".join(VEHICLE_CLASSES), _line_list(np.flatnonzero(bad))))
+        ck.add("class", f"unknown class {shorten(df['class'][bad].iloc[0])}", " or ".join(VEHICLE_CLASSES), line_list(np.flatnonzero(bad)), file=name)
     direction = df["drivingDirection"].to_numpy()
     bad = (direction != 1) & (direction != 2)
     if bad.any():
-        problems.append(Problem(name, "drivingDirection", "not a driving direction",
-                                "1 (upper lanes, towards -x) or 2 (lower lanes, towards +x)",
-                                _line_list(np.flatnonzero(bad))))
+        ck.add("drivingDirection", "not a driving direction", "1 (upper lanes, towards -x) or 2 (lower lanes, towards +x)", line_list(np.flatnonzero(bad)), file=name)
     dup = df["id"].duplicated(keep="first").to_numpy()
     if dup.any():
-        problems.append(Problem(name, "id", "duplicate vehicle id", "one row per vehicle",
-                                _line_list(np.flatnonzero(dup))))
-    _check_sizes(df, name, problems)
+        ck.add("id", "duplicate vehicle id", "one row per vehicle", line_list(np.flatnonzero(dup)), file=name)
+    _check_sizes(df, name, ck)
     return df
 
 
 def _validate_tracks(df: pd.DataFrame | None, path: Path,
-                     problems: list[Problem]) -> pd.DataFrame | None:
+                     ck: Checker) -> pd.DataFrame | None:
     if df is None:
         return None
     name = str(path)
-    n_before = len(problems)
-    present = _check_columns(df, TRACK_COLUMNS, name, problems)
-    _coerce_numeric(df, present, TRACK_INT_COLUMNS, name, problems)
-    if len(problems) > n_before:
+    n_before = len(ck.problems)
+    present = _check_columns(df, TRACK_COLUMNS, name, ck)
+    _coerce_numeric(df, present, TRACK_INT_COLUMNS, name, ck)
+    if len(ck.problems) > n_before:
         return None
     ids = df["id"].to_numpy()
     frame = df["frame"].to_numpy()
@@ -240,18 +203,13 @@ def _validate_tracks(df: pd.DataFrame | None, path: Path,
     dframe = np.diff(frame)
     dup = same & (dframe == 0)
     if dup.any():
-        problems.append(Problem(name, "id/frame", "duplicate (id, frame)",
-                                "one row per vehicle per frame",
-                                _line_list(np.sort(rows[1:][dup]))))
+        ck.add("id/frame", "duplicate (id, frame)", "one row per vehicle per frame", line_list(np.sort(rows[1:][dup])), file=name)
     gap = same & (dframe > 1)
     if gap.any():
         first = np.flatnonzero(gap)[0]
-        problems.append(Problem(name, "frame",
-                                f"frame gap within a track (vehicle {int(ids[first + 1])} jumps "
-                                f"from frame {int(frame[first])} to {int(frame[first + 1])})",
-                                "consecutive frames per vehicle",
-                                _line_list(np.sort(rows[1:][gap]))))
-    _check_sizes(df, name, problems)
+        ck.add("frame", f"frame gap within a track (vehicle {int(ids[first + 1])} jumps "
+                                f"from frame {int(frame[first])} to {int(frame[first + 1])})", "consecutive frames per vehicle", line_list(np.sort(rows[1:][gap])), file=name)
+    _check_sizes(df, name, ck)
     # Neighbours must be vehicles present in the same frame (highD semantics).
     frames_raw = df["frame"].to_numpy()
     present = _presence_test(ids, frame, contiguous=not (dup.any() or gap.any()))
@@ -263,15 +221,11 @@ def _validate_tracks(df: pd.DataFrame | None, path: Path,
         missing = ~present(nid[has], frames_raw[has])
         if missing.any():
             idx = np.flatnonzero(has)[missing]
-            problems.append(Problem(name, col,
-                                    f"unknown vehicle id {int(nid[idx[0]])} (not present in "
-                                    f"frame {int(frames_raw[idx[0]])})",
-                                    "0 (none) or the id of a vehicle in the same frame",
-                                    _line_list(idx)))
+            ck.add(col, f"unknown vehicle id {int(nid[idx[0]])} (not present in "
+                                    f"frame {int(frames_raw[idx[0]])})", "0 (none) or the id of a vehicle in the same frame", line_list(idx), file=name)
     negative = [c for c in ("dhw", "thw", "ttc") if (df[c].to_numpy() < 0).any()]
     for c in negative:
-        problems.append(Problem(name, c, "negative value", ">= 0 (0 = none / not defined)",
-                                _line_list(np.flatnonzero(df[c].to_numpy() < 0))))
+        ck.add(c, "negative value", ">= 0 (0 = none / not defined)", line_list(np.flatnonzero(df[c].to_numpy() < 0)), file=name)
     # Parsed: later checks (tracksMeta consistency) still run on it and add their problems.
     if order is not None:
         df = df.iloc[order]  # the index keeps the file rows, for line numbers below
@@ -313,7 +267,7 @@ def _presence_test(ids: np.ndarray, frame: np.ndarray, contiguous: bool):
 
 
 def _cross_check(tracks: pd.DataFrame, vehicles: pd.DataFrame, files: dict[str, Path],
-                 problems: list[Problem]) -> None:
+                 ck: Checker) -> None:
     name_t, name_m = str(files["tracks"]), str(files["tracksMeta"])
     ids = tracks["id"].to_numpy()
     starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
@@ -326,14 +280,11 @@ def _cross_check(tracks: pd.DataFrame, vehicles: pd.DataFrame, files: dict[str, 
     unknown = ~np.isin(track_ids, meta_ids)
     if unknown.any():
         rows = np.sort(file_rows[starts[unknown]])
-        problems.append(Problem(name_t, "id",
-                                f"vehicle {int(track_ids[unknown][0])} not in tracksMeta",
-                                f"every vehicle listed in {Path(name_m).name}", _line_list(rows)))
+        ck.add("id", f"vehicle {int(track_ids[unknown][0])} not in tracksMeta", f"every vehicle listed in {Path(name_m).name}", line_list(rows), file=name_t)
     absent = ~np.isin(meta_ids, track_ids)
     if absent.any():
-        problems.append(Problem(name_m, "id", f"vehicle {int(meta_ids[absent][0])} has no "
-                                "track rows", "only vehicles that appear in the tracks file",
-                                _line_list(np.flatnonzero(absent))))
+        ck.add("id", f"vehicle {int(meta_ids[absent][0])} has no "
+                                "track rows", "only vehicles that appear in the tracks file", line_list(np.flatnonzero(absent)), file=name_m)
     # Forward motion has the sign of the driving direction (1: towards -x, 2: towards +x);
     # 1 m/s of tolerance for tracking noise near standstill.
     lut = np.zeros(int(max(ids.max(), meta_ids.max())) + 1, dtype=np.int64)
@@ -343,11 +294,9 @@ def _cross_check(tracks: pd.DataFrame, vehicles: pd.DataFrame, files: dict[str, 
     wrong = ((direction == 1) & (vx > 1.0)) | ((direction == 2) & (vx < -1.0))
     if wrong.any():
         i = np.flatnonzero(wrong)[0]
-        problems.append(Problem(name_t, "xVelocity",
-                                f"sign contradicts drivingDirection {int(direction[i])} of "
-                                f"vehicle {int(ids[i])} in {Path(name_m).name}",
-                                "xVelocity < 0 for direction 1 (upper lanes, towards -x), "
-                                "> 0 for direction 2", _line_list(np.sort(file_rows[wrong]))))
+        ck.add("xVelocity", f"sign contradicts drivingDirection {int(direction[i])} of "
+                                f"vehicle {int(ids[i])} in {Path(name_m).name}", "xVelocity < 0 for direction 1 (upper lanes, towards -x), "
+                                "> 0 for direction 2", line_list(np.sort(file_rows[wrong])), file=name_t)
     pos = np.searchsorted(track_ids, meta_ids)
     pos = np.clip(pos, 0, len(track_ids) - 1)
     known = track_ids[pos] == meta_ids
@@ -356,10 +305,7 @@ def _cross_check(tracks: pd.DataFrame, vehicles: pd.DataFrame, files: dict[str, 
         bad = known & (stated != actual[pos])
         if bad.any():
             i = np.flatnonzero(bad)[0]
-            problems.append(Problem(name_m, col,
-                                    f"inconsistent with the tracks (vehicle {int(meta_ids[i])}: "
-                                    f"{int(stated[i])}, tracks give {int(actual[pos][i])})",
-                                    f"the value computed from {Path(name_t).name}",
-                                    _line_list(np.flatnonzero(bad))))
+            ck.add(col, f"inconsistent with the tracks (vehicle {int(meta_ids[i])}: "
+                                    f"{int(stated[i])}, tracks give {int(actual[pos][i])})", f"the value computed from {Path(name_t).name}", line_list(np.flatnonzero(bad)), file=name_m)
 
 

@@ -8,10 +8,7 @@ the others.
 """
 from __future__ import annotations
 
-import math
 import os
-import re
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -21,7 +18,7 @@ import pandas as pd
 import yaml
 
 from mil.criteria import SEVERITIES, SEVERITY_KEY
-from mil.errors import Problem, ValidationError
+from mil.errors import Problem, ValidationError, printable
 from mil.scenario.model import (
     _CONTROLLER_RE,
     _IN_LANE_COLUMNS,
@@ -38,144 +35,56 @@ from mil.scenario.model import (
     Source,
     SvInit,
 )
+from mil.validation import (
+    Checker,
+    contained_path,
+    kind_of,
+    line_list,
+    load_yaml,
+    read_csv,
+    shorten,
+)
 
-# --------------------------------------------------------------------------- validation
+#: Physically plausible ranges of the trajectory columns (a highD segment is ~420 m long;
+#: synthetic recordings a few km; no road vehicle exceeds 100 m/s or 30 m/s^2).
+_POSITION_RANGE_M = (-1e5, 1e5)
+_SPEED_RANGE_MPS = (0.0, 100.0)
+_ACCEL_RANGE_MPS2 = (-30.0, 30.0)
+_POSITION_COLUMNS = ("leader_x_m", "pv_x_m", "sv_x_m")
+#: cutin metrics are informative numbers (inf allowed: no closing speed); bounded all the same.
+_CUTIN_LIMIT = 1e6
 
-
-class _Checker:
-    """Collects problems for one file; helpers return the value or None when invalid."""
-
-    def __init__(self, file: str):
-        self.file = file
-        self.problems: list[Problem] = []
-
-    def add(self, fieldname: str, message: str, expected: str | None = None, rows: str | None = None):
-        self.problems.append(Problem(self.file, fieldname, message, expected, rows))
-
-    def mapping(self, parent: dict, key: str, where: str, *, nullable: bool = False) -> dict | None:
-        if key not in parent:
-            self.add(where, "is missing", "a mapping")
-            return None
-        value = parent[key]
-        if value is None and nullable:
-            return None
-        if not isinstance(value, dict):
-            self.add(where, f"is {_kind(value)}", "a mapping" + (" or null" if nullable else ""))
-            return None
-        return value
-
-    def string(self, parent: dict, key: str, where: str, *, pattern: re.Pattern | None = None,
-               expected: str = "a non-empty string", required: bool = True) -> str | None:
-        if key not in parent:
-            if required:
-                self.add(where, "is missing", expected)
-            return None
-        value = parent[key]
-        if not isinstance(value, str) or not value.strip():
-            self.add(where, f"is {_kind(value)}", expected)
-            return None
-        if pattern is not None and not pattern.match(value):
-            self.add(where, f"{value!r} has characters that are not allowed", expected)
-            return None
-        return value
-
-    def number(self, parent: dict, key: str, where: str, *, lo: float | None = None,
-               hi: float | None = None, lo_open: bool = False, required: bool = True,
-               allow_inf: bool = False, unit: str = "") -> float | None:
-        expected = _range_text(lo, hi, lo_open, unit)
-        if key not in parent:
-            if required:
-                self.add(where, "is missing", expected)
-            return None
-        value = parent[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.add(where, f"is {_kind(value)}", expected)
-            return None
-        value = float(value)
-        if math.isnan(value) or (math.isinf(value) and not allow_inf):
-            self.add(where, f"is {value}", "a finite number")
-            return None
-        if (lo is not None and (value < lo or (lo_open and value == lo))) or (
-            hi is not None and value > hi
-        ):
-            self.add(where, f"is {value:g}{unit}, out of range", expected)
-            return None
-        return value
-
-    def integer(self, parent: dict, key: str, where: str, *, lo: int = 0,
-                required: bool = True) -> int | None:
-        expected = f"an integer >= {lo}"
-        if key not in parent:
-            if required:
-                self.add(where, "is missing", expected)
-            return None
-        value = parent[key]
-        if isinstance(value, bool) or not isinstance(value, int):
-            if isinstance(value, float) and value.is_integer():
-                value = int(value)
-            else:
-                self.add(where, f"is {_kind(value)}", expected)
-                return None
-        if value < lo:
-            self.add(where, f"is {value}", expected)
-            return None
-        return int(value)
+#: Environment variable that lets trajectories live outside the scenario's folder (see
+#: docs/scenario.md); ``load_scenarios(..., allow_external_trajectories=True)`` does too.
+ALLOW_EXTERNAL_ENV = "MIL_ALLOW_EXTERNAL_TRAJECTORIES"
 
 
-def _kind(value: Any) -> str:
-    if value is None:
-        return "missing a value (null)"
-    if isinstance(value, bool):
-        return f"a boolean ({value})"
-    if isinstance(value, str):
-        return f"the string {value!r}" if value.strip() else "an empty string"
-    if isinstance(value, (int, float)):
-        return f"the number {value}"
-    if isinstance(value, list):
-        return "a list"
-    if isinstance(value, dict):
-        return "a mapping"
-    return f"a {type(value).__name__}"
+def _external_allowed(flag: bool | None) -> bool:
+    if flag is not None:
+        return flag
+    return os.environ.get(ALLOW_EXTERNAL_ENV, "").strip().lower() in ("1", "yes", "true", "on")
 
 
-def _range_text(lo, hi, lo_open, unit) -> str:
-    if lo is None and hi is None:
-        return "a number"
-    if hi is None:
-        return f"a number {'>' if lo_open else '>='} {lo:g}{unit}"
-    if lo is None:
-        return f"a number <= {hi:g}{unit}"
-    return f"a number in {'(' if lo_open else '['}{lo:g}, {hi:g}]{unit}"
-
-
-def _rows_text(mask: np.ndarray, limit: int = 5) -> str:
-    """CSV line numbers (header is line 1) of the rows flagged in ``mask``."""
-    idx = np.flatnonzero(mask)
-    lines = ", ".join(str(i + 2) for i in idx[:limit])
-    more = f" and {len(idx) - limit} more" if len(idx) > limit else ""
-    return f"line{'s' if len(idx) > 1 else ''} {lines}{more}"
-
-
-def _check_document(doc: Any, ck: _Checker) -> dict[str, Any]:
+def _check_document(doc: Any, ck: Checker) -> dict[str, Any]:
     """Validate the YAML document; returns the parsed (possibly partial) values."""
     out: dict[str, Any] = {}
     if not isinstance(doc, dict):
-        ck.add("", f"the document is {_kind(doc)}", "a YAML mapping with the keys of mil.scenario/1")
+        ck.add("", f"the document is {kind_of(doc)}", "a YAML mapping with the keys of mil.scenario/1")
         return out
     schema = doc.get("schema")
     if schema != SCHEMA:
-        ck.add("schema", "is missing" if schema is None else f"is {schema!r}", repr(SCHEMA))
+        ck.add("schema", "is missing" if schema is None else f"is {shorten(schema)}", repr(SCHEMA))
     known_top = {"schema", "name", "description", "source", "cutin", "step_size_s",
                  "duration_s", "controller", "sv", "trajectory", "vehicles", "criteria"}
     for key in doc:
         if key not in known_top:
-            ck.add(str(key), "is not a field of mil.scenario/1",
+            ck.add(printable(key, 80), "is not a field of mil.scenario/1",
                    "one of " + ", ".join(sorted(known_top)))
     out["name"] = ck.string(doc, "name", "name", pattern=_NAME_RE,
                             expected="a name of letters, digits, '_', '.', '-'")
     desc = doc.get("description", "")
     if not isinstance(desc, str):
-        ck.add("description", f"is {_kind(desc)}", "a string")
+        ck.add("description", f"is {kind_of(desc)}", "a string")
         desc = ""
     out["description"] = desc
     out["step_size_s"] = ck.number(doc, "step_size_s", "step_size_s", lo=0.0, hi=1.0,
@@ -192,7 +101,7 @@ def _check_document(doc: Any, ck: _Checker) -> dict[str, Any]:
         s: dict[str, Any] = {}
         kind = src.get("kind")
         if kind not in SOURCE_KINDS:
-            ck.add("source.kind", "is missing" if kind is None else f"is {kind!r}",
+            ck.add("source.kind", "is missing" if kind is None else f"is {shorten(kind)}",
                    " or ".join(SOURCE_KINDS))
         s["kind"] = kind
         s["dataset"] = ck.string(src, "dataset", "source.dataset",
@@ -216,18 +125,20 @@ def _check_document(doc: Any, ck: _Checker) -> dict[str, Any]:
     cut = doc.get("cutin")
     if cut is not None:
         if not isinstance(cut, dict):
-            ck.add("cutin", f"is {_kind(cut)}", "a mapping of metric name to number")
+            ck.add("cutin", f"is {kind_of(cut)}", "a mapping of metric name to number")
         else:
             out["cutin"] = {}
             for key in cut:
-                v = ck.number(cut, key, f"cutin.{key}", allow_inf=True)
+                v = ck.number(cut, key, f"cutin.{printable(key, 80)}", allow_inf=True,
+                              lo=-_CUTIN_LIMIT, hi=_CUTIN_LIMIT)
                 if v is not None:
                     out["cutin"][str(key)] = v
 
     sv = ck.mapping(doc, "sv", "sv")
     if sv is not None:
         out["sv"] = {
-            "x0_m": ck.number(sv, "x0_m", "sv.x0_m", unit=" m"),
+            "x0_m": ck.number(sv, "x0_m", "sv.x0_m", lo=_POSITION_RANGE_M[0],
+                              hi=_POSITION_RANGE_M[1], unit=" m"),
             "v0_mps": ck.number(sv, "v0_mps", "sv.v0_mps", lo=0.0, hi=80.0, unit=" m/s"),
             "a0_mps2": ck.number(sv, "a0_mps2", "sv.a0_mps2", lo=-15.0, hi=10.0, unit=" m/s^2"),
             "length_m": ck.number(sv, "length_m", "sv.length_m", lo=_LENGTH_RANGE_M[0],
@@ -237,14 +148,14 @@ def _check_document(doc: Any, ck: _Checker) -> dict[str, Any]:
         }
         for key in sv:
             if key not in out["sv"]:
-                ck.add(f"sv.{key}", "is not a field of sv",
+                ck.add(f"sv.{printable(key, 80)}", "is not a field of sv",
                        "x0_m, v0_mps, a0_mps2, length_m, v_set_mps")
 
     veh = ck.mapping(doc, "vehicles", "vehicles")
     if veh is not None:
         for key in veh:
             if key not in ("leader", "pv"):
-                ck.add(f"vehicles.{key}", "is not a replayed vehicle of mil.scenario/1",
+                ck.add(f"vehicles.{printable(key, 80)}", "is not a replayed vehicle of mil.scenario/1",
                        "leader or pv")
         for role in ("leader", "pv"):
             if role == "leader" and role in veh and veh[role] is None:
@@ -266,7 +177,7 @@ def _check_document(doc: Any, ck: _Checker) -> dict[str, Any]:
             ck.add("criteria", "is empty", "at least one criterion, e.g. no_collision: {}")
         out["criteria"] = {}
         for name, params in crit.items():
-            where = f"criteria.{name}"
+            where = f"criteria.{printable(name, 80)}"
             if name not in KNOWN_CRITERIA:
                 ck.add(where, "is not a known criterion", "one of " + ", ".join(KNOWN_CRITERIA))
                 continue
@@ -274,7 +185,7 @@ def _check_document(doc: Any, ck: _Checker) -> dict[str, Any]:
             if params is None:
                 params = {}
             if not isinstance(params, dict):
-                ck.add(where, f"is {_kind(params)}",
+                ck.add(where, f"is {kind_of(params)}",
                        "a mapping " + ("{}" if not required else "{threshold: number}"))
                 continue
             values: dict[str, float | str] = {}
@@ -283,33 +194,56 @@ def _check_document(doc: Any, ck: _Checker) -> dict[str, Any]:
                 if severity in SEVERITIES:
                     values[SEVERITY_KEY] = severity
                 else:
-                    ck.add(f"{where}.{SEVERITY_KEY}", f"is {severity!r}", " or ".join(SEVERITIES))
+                    ck.add(f"{where}.{SEVERITY_KEY}", f"is {shorten(severity)}",
+                           " or ".join(SEVERITIES))
             for key in params:
                 if key != SEVERITY_KEY and key not in required + optional:
-                    ck.add(f"{where}.{key}", "is not a parameter of this criterion",
+                    ck.add(f"{where}.{printable(key, 80)}", "is not a parameter of this criterion",
                            ", ".join((*required, *optional, SEVERITY_KEY)))
             for key in required + optional:
-                v = ck.number(params, key, f"{where}.{key}", lo=0.0, required=key in required)
+                v = ck.number(params, key, f"{where}.{key}", lo=0.0, hi=1e6,
+                              required=key in required)
                 if v is not None:
                     values[key] = v
             out["criteria"][name] = values
     return out
 
 
-def _read_trajectory(path: Path, ck: _Checker, step_size_s: float | None,
-                     duration_s: float | None, has_leader: bool) -> pd.DataFrame | None:
-    tck = _Checker(str(path))
-    if not path.is_file():
-        ck.add("trajectory", f"file {str(path)!r} does not exist",
+def _trajectory_file(yaml_path: Path, relative: str, ck: Checker,
+                     allow_external: bool) -> Path | None:
+    """The trajectory's path: inside the scenario's folder unless the user allows others."""
+    if allow_external:
+        return yaml_path.parent / relative
+    inside = contained_path(yaml_path.parent, relative)
+    if inside is None:
+        ck.add("trajectory", f"{shorten(relative)} points outside the scenario's folder "
+               "(absolute, '..' or a symlink out of it)",
+               f"a CSV in the folder of the YAML file (path relative to it), or allow it "
+               f"with {ALLOW_EXTERNAL_ENV}=1 / mil run --allow-external-trajectories")
+        return None
+    return yaml_path.parent / relative
+
+
+def _read_trajectory(path: Path, ck: Checker) -> pd.DataFrame | None:
+    """The trajectory CSV as read (regular file, size limit); its content is checked by
+    :func:`check_trajectory`."""
+    tck = Checker(path)
+    df = read_csv(path, "trajectory", tck,
+                  expected="a CSV with a header row " + ", ".join(TRAJECTORY_COLUMNS))
+    if tck.problems and any(p.message == "file not found" for p in tck.problems):
+        ck.add("trajectory", f"file {shorten(str(path), 200)} does not exist",
                "a CSV next to the YAML file (path relative to it)")
         return None
-    try:
-        df = pd.read_csv(path)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        tck.add("", f"cannot be read as CSV: {str(exc).strip()}",
-                "a CSV with a header row " + ", ".join(TRAJECTORY_COLUMNS))
-        ck.problems += tck.problems
-        return None
+    ck.extend(tck.problems)
+    return df
+
+
+def check_trajectory(df: pd.DataFrame, tck: Checker, step_size_s: float | None,
+                     duration_s: float | None, has_leader: bool) -> pd.DataFrame | None:
+    """Check a trajectory table; returns it with numeric columns, or None when it has
+    problems (recorded in ``tck``; line numbers are those of its CSV)."""
+    n_before = len(tck.problems)
+    df = df.copy()
     missing = [c for c in TRAJECTORY_COLUMNS if c not in df.columns]
     for c in missing:
         tck.add(c, "column is missing", "columns " + ", ".join(TRAJECTORY_COLUMNS))
@@ -323,66 +257,78 @@ def _read_trajectory(path: Path, ck: _Checker, step_size_s: float | None,
         numeric = pd.to_numeric(df[c], errors="coerce")
         bad_text = numeric.isna() & df[c].notna()
         if bad_text.any():
-            tck.add(c, "has values that are not numbers", "numbers", _rows_text(bad_text.to_numpy()))
-        nan = df[c].isna() | ~np.isfinite(numeric.fillna(0.0))
+            sample = df[c][bad_text].iloc[0]
+            tck.add(c, f"has values that are not numbers (e.g. {shorten(sample)})", "numbers",
+                    line_list(np.flatnonzero(bad_text.to_numpy())))
+        nan = df[c].isna() | ~np.isfinite(numeric.fillna(0.0).astype(float))
         if nan.any():
             tck.add(c, "has empty, NaN or infinite values", "finite numbers",
-                    _rows_text(nan.to_numpy()))
+                    line_list(np.flatnonzero(nan.to_numpy())))
         if bad_text.any() or nan.any():
             ok = False
-        df[c] = numeric
+        df[c] = numeric.astype(float)
     if ok and len(df) >= 2:
-        for c in _IN_LANE_COLUMNS:
-            bad = ~df[c].isin((0, 1))
-            if bad.any():
-                tck.add(c, "has values other than 0 and 1", "0 or 1", _rows_text(bad.to_numpy()))
-        for c in _SPEED_COLUMNS:
-            bad = df[c] < 0
-            if bad.any():
-                tck.add(c, "has negative speeds", "speeds >= 0 m/s along travel",
-                        _rows_text(bad.to_numpy()))
-        if not has_leader and (df["leader_in_lane"] != 0).any():
-            tck.add("leader_in_lane", "is 1 although vehicles.leader is null",
-                    "0 everywhere when there is no leader",
-                    _rows_text((df["leader_in_lane"] != 0).to_numpy()))
-        t = df["t_s"].to_numpy()
-        if abs(t[0]) > _T_TOL_S:
-            tck.add("t_s", f"starts at {t[0]:g} s", "0 on the first row")
-        if step_size_s is not None:
-            dt = np.diff(t)
-            bad = np.abs(dt - step_size_s) > _T_TOL_S
-            if bad.any():
-                tck.add("t_s", "is not a uniform grid with step step_size_s",
-                        f"steps of {step_size_s:g} s", _rows_text(np.r_[False, bad]))
-        if duration_s is not None and t[-1] < duration_s - _T_TOL_S:
-            tck.add("t_s", f"ends at {t[-1]:g} s, before the end of the scenario",
-                    f"a last value >= duration_s = {duration_s:g} s")
-    ck.problems += tck.problems
-    return df if not tck.problems else None
+        _check_values(df, tck, step_size_s, duration_s, has_leader)
+    return df if len(tck.problems) == n_before else None
 
 
-def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
-    ck = _Checker(str(path))
-    if not path.is_file():
-        ck.add("", "file does not exist", "a scenario YAML file")
-        return None, ck.problems
-    try:
-        text = path.read_text(encoding="utf-8")
-        doc = yaml.safe_load(text)
-    except UnicodeDecodeError:
-        ck.add("", "is not UTF-8 text", "a YAML file")
-        return None, ck.problems
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        ck.add(where, f"is not valid YAML: {getattr(exc, 'problem', None) or exc}",
-               "a YAML mapping")
+def _out_of(df: pd.DataFrame, columns, lo: float, hi: float, tck: Checker, what: str) -> None:
+    for c in columns:
+        x = df[c].to_numpy()
+        bad = (x < lo) | (x > hi)
+        if bad.any():
+            tck.add(c, f"has {what} out of range (e.g. {x[bad][0]:g})", f"[{lo:g}, {hi:g}]",
+                    line_list(np.flatnonzero(bad)))
+
+
+def _check_values(df: pd.DataFrame, tck: Checker, step_size_s: float | None,
+                  duration_s: float | None, has_leader: bool) -> None:
+    for c in _IN_LANE_COLUMNS:
+        bad = ~df[c].isin((0, 1))
+        if bad.any():
+            tck.add(c, "has values other than 0 and 1", "0 or 1",
+                    line_list(np.flatnonzero(bad.to_numpy())))
+    for c in _SPEED_COLUMNS:
+        bad = df[c] < 0
+        if bad.any():
+            tck.add(c, "has negative speeds", "speeds >= 0 m/s along travel",
+                    line_list(np.flatnonzero(bad.to_numpy())))
+    _out_of(df, _SPEED_COLUMNS, 0.0, _SPEED_RANGE_MPS[1], tck, "speeds [m/s]")
+    _out_of(df, _POSITION_COLUMNS, *_POSITION_RANGE_M, tck, "positions [m]")
+    _out_of(df, ("sv_a_mps2",), *_ACCEL_RANGE_MPS2, tck, "accelerations [m/s^2]")
+    if not has_leader and (df["leader_in_lane"] != 0).any():
+        tck.add("leader_in_lane", "is 1 although vehicles.leader is null",
+                "0 everywhere when there is no leader",
+                line_list(np.flatnonzero((df["leader_in_lane"] != 0).to_numpy())))
+    t = df["t_s"].to_numpy()
+    if abs(t[0]) > _T_TOL_S:
+        tck.add("t_s", f"starts at {t[0]:g} s", "0 on the first row")
+    if step_size_s is not None:
+        dt = np.diff(t)
+        bad = np.abs(dt - step_size_s) > _T_TOL_S
+        if bad.any():
+            tck.add("t_s", "is not a uniform grid with step step_size_s",
+                    f"steps of {step_size_s:g} s", line_list(np.flatnonzero(bad) + 1))
+    if duration_s is not None and t[-1] < duration_s - _T_TOL_S:
+        tck.add("t_s", f"ends at {t[-1]:g} s, before the end of the scenario",
+                f"a last value >= duration_s = {duration_s:g} s")
+
+
+def _parse(path: Path, allow_external: bool = False) -> tuple[Scenario | None, list[Problem]]:
+    ck = Checker(path)
+    ok, doc = load_yaml(path, "scenario", ck)
+    if not ok:
         return None, ck.problems
     v = _check_document(doc, ck)
     traj = None
     if v.get("trajectory"):
-        traj = _read_trajectory(path.parent / v["trajectory"], ck, v.get("step_size_s"),
-                                v.get("duration_s"), v.get("leader") is not None)
+        traj_path = _trajectory_file(path, v["trajectory"], ck, allow_external)
+        raw = None if traj_path is None else _read_trajectory(traj_path, ck)
+        if raw is not None:
+            tck = Checker(traj_path)
+            traj = check_trajectory(raw, tck, v.get("step_size_s"), v.get("duration_s"),
+                                    v.get("leader") is not None)
+            ck.extend(tck.problems)
     if ck.problems:
         return None, ck.problems
     s = v["source"]
@@ -410,21 +356,28 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
     return scenario, []
 
 
-def load_scenario(path: str | os.PathLike) -> Scenario:
-    """Load and validate one scenario; raises ValidationError listing every problem."""
-    scenario, problems = _parse(Path(path))
+def load_scenario(path: str | os.PathLike, *,
+                  allow_external_trajectories: bool | None = None) -> Scenario:
+    """Load and validate one scenario; raises ValidationError listing every problem.
+
+    The trajectory must lie in the scenario's folder unless ``allow_external_trajectories``
+    (default: the environment variable ``MIL_ALLOW_EXTERNAL_TRAJECTORIES``)."""
+    scenario, problems = _parse(Path(path), _external_allowed(allow_external_trajectories))
     if problems:
         raise ValidationError(problems)
     assert scenario is not None  # internal invariant, not user input
     return scenario
 
 
-def load_scenarios(paths: Iterable[str | os.PathLike]) -> tuple[list[Scenario], list[ValidationError]]:
+def load_scenarios(paths: Iterable[str | os.PathLike], *,
+                   allow_external_trajectories: bool | None = None,
+                   ) -> tuple[list[Scenario], list[ValidationError]]:
     """Load many scenarios; returns (loaded, errors) so one bad file never hides others."""
+    allow = _external_allowed(allow_external_trajectories)
     loaded: list[Scenario] = []
     errors: list[ValidationError] = []
     for p in paths:
-        scenario, problems = _parse(Path(p))
+        scenario, problems = _parse(Path(p), allow)
         if problems:
             errors.append(ValidationError(problems))
         else:
@@ -434,18 +387,17 @@ def load_scenarios(paths: Iterable[str | os.PathLike]) -> tuple[list[Scenario], 
 
 def validate_scenario(scenario: Scenario, file: str = "<scenario>") -> list[Problem]:
     """Problems of an in-memory scenario (the same checks as on load)."""
-    ck = _Checker(file)
+    ck = Checker(file)
     v = _check_document(scenario.to_dict(), ck)
     traj = scenario.trajectory
     if traj is None:
         ck.add("trajectory", "has no data", "a DataFrame with " + ", ".join(TRAJECTORY_COLUMNS))
         return ck.problems
-    with tempfile.TemporaryDirectory() as tmp:
-        p = Path(tmp) / "trajectory.csv"
-        _write_trajectory(traj, p)
-        _read_trajectory(p, ck, v.get("step_size_s"), v.get("duration_s"),
-                         scenario.leader is not None)
-    return ck.problems
+    tck = Checker(Path(file).parent / scenario.trajectory_file if file != "<scenario>"
+                  else "<trajectory>")
+    check_trajectory(traj, tck, v.get("step_size_s"), v.get("duration_s"),
+                     scenario.leader is not None)
+    return ck.problems + tck.problems
 
 
 def _write_trajectory(traj: pd.DataFrame, path: Path) -> None:

@@ -42,6 +42,7 @@ import yaml
 
 from mil.errors import InputError, Problem, ValidationError
 from mil.sim.wiring import FmuInterface, check_wiring
+from mil.validation import Checker, load_yaml, parse_yaml, shorten, yaml_problem
 
 SCHEMA = "mil.system/1"
 SYSTEMS_DIR = Path(__file__).parent / "systems"
@@ -139,7 +140,7 @@ def system_path(name_or_path: str | Path) -> Path:
     if shipped.exists():
         return shipped
     raise InputError(
-        f"unknown system {str(name_or_path)!r}: not a file and not a shipped system "
+        f"unknown system {shorten(str(name_or_path))}: not a file and not a shipped system "
         f"(shipped: {', '.join(available_systems())})", field="--system")
 
 
@@ -154,19 +155,10 @@ def load_system(name_or_path: str | Path,
     Raises :class:`~mil.errors.ValidationError` listing every problem (file, field).
     """
     path = system_path(name_or_path)
-    file = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("system file not found", file=file) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read system file: {exc}", file=file) from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise ValidationError([Problem(file, where, f"not valid YAML: {exc}")]) from None
+    ck = Checker(path)
+    ok, doc = load_yaml(path, "system", ck)
+    if not ok:
+        raise ValidationError(ck.problems)
     system, problems = _parse(doc, path)
     if system is not None and interfaces is not None:
         problems += check_wiring(system, interfaces)
@@ -179,9 +171,10 @@ def parse_system_text(text: str, path: str | Path) -> System:
     """A system from its YAML text (as shipped to workers); the document checks only."""
     path = Path(path)
     try:
-        doc = yaml.safe_load(text)
+        doc = parse_yaml(text)
     except yaml.YAMLError as exc:
-        raise ValidationError([Problem(str(path), "", f"not valid YAML: {exc}")]) from None
+        where, what = yaml_problem(exc)
+        raise ValidationError([Problem(str(path), where, f"not valid YAML: {what}")]) from None
     system, problems = _parse(doc, path)
     if problems or system is None:
         raise ValidationError(problems)
@@ -190,66 +183,63 @@ def parse_system_text(text: str, path: str | Path) -> System:
 
 def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
     file = str(path)
-    problems: list[Problem] = []
-
-    def bad(fld: str, msg: str, expected: str | None = None) -> None:
-        problems.append(Problem(file, fld, msg, expected))
+    ck = Checker(file)
 
     if not isinstance(doc, dict):
-        bad("", f"expected a mapping at the top level, got {type(doc).__name__}",
+        ck.add("", f"expected a mapping at the top level, got {type(doc).__name__}",
             f"schema: {SCHEMA}, name, fmus, connections, inputs")
-        return None, problems
+        return None, ck.problems
     known = {"schema", "name", "description", "fmus", "connections", "inputs", "signals",
              "order"}
     for key in doc:
         if key not in known:
-            bad(str(key), "unknown key", ", ".join(sorted(known)))
+            ck.add(str(key), "unknown key", ", ".join(sorted(known)))
     if doc.get("schema") != SCHEMA:
-        bad("schema", f"unsupported schema {doc.get('schema')!r}", SCHEMA)
+        ck.add("schema", f"unsupported schema {shorten(doc.get('schema'))}", SCHEMA)
     name = doc.get("name")
     if not isinstance(name, str) or not _NAME_RE.match(name):
-        bad("name", f"missing or invalid name {name!r}", "an identifier like lstm_mpc")
+        ck.add("name", f"missing or invalid name {shorten(name)}", "an identifier like lstm_mpc")
         name = path.stem
     description = doc.get("description", "")
     if not isinstance(description, str):
-        bad("description", "must be a string")
+        ck.add("description", "must be a string")
         description = ""
 
     fmus: dict[str, FmuSpec] = {}
     raw_fmus = doc.get("fmus")
     if not isinstance(raw_fmus, dict) or not raw_fmus:
-        bad("fmus", "missing or empty", "a mapping instance name -> {fmu: NAME, parameters}")
+        ck.add("fmus", "missing or empty", "a mapping instance name -> {fmu: NAME, parameters}")
         raw_fmus = {}
     for inst, spec in raw_fmus.items():
         fld = f"fmus.{inst}"
         if not isinstance(inst, str) or not _NAME_RE.match(inst) or inst == "scenario":
-            bad(fld, f"invalid instance name {inst!r}", "an identifier other than 'scenario'")
+            ck.add(fld, f"invalid instance name {shorten(inst)}", "an identifier other than 'scenario'")
             continue
         if not isinstance(spec, dict):
-            bad(fld, f"expected a mapping, got {type(spec).__name__}", "{fmu: NAME}")
+            ck.add(fld, f"expected a mapping, got {type(spec).__name__}", "{fmu: NAME}")
             continue
         for key in spec:
             if key not in ("fmu", "parameters"):
-                bad(f"{fld}.{key}", "unknown key", "fmu, parameters")
+                ck.add(f"{fld}.{key}", "unknown key", "fmu, parameters")
         fmu = spec.get("fmu", inst)
         if not isinstance(fmu, str) or not _NAME_RE.match(fmu):
-            bad(f"{fld}.fmu", f"invalid FMU name {fmu!r}", "plant, predictor or controller")
+            ck.add(f"{fld}.fmu", f"invalid FMU name {shorten(fmu)}", "plant, predictor or controller")
             continue
         params: dict[str, Value] = {}
         raw_params = spec.get("parameters") or {}
         if not isinstance(raw_params, dict):
-            bad(f"{fld}.parameters", "expected a mapping variable -> value")
+            ck.add(f"{fld}.parameters", "expected a mapping variable -> value")
             raw_params = {}
         for var, val in raw_params.items():
             default = None
             if isinstance(val, dict):  # {value: scenario.x, default: constant}
                 extra = set(val) - {"value", "default"}
                 if "value" not in val or extra:
-                    bad(f"{fld}.parameters.{var}", "invalid parameter mapping",
+                    ck.add(f"{fld}.parameters.{var}", "invalid parameter mapping",
                         "a value, or {value: scenario.<key>, default: constant}")
                     continue
                 val, default = val["value"], val.get("default")
-            v = _parse_value(val, f"{fld}.parameters.{var}", bad, allow_series=False,
+            v = _parse_value(val, f"{fld}.parameters.{var}", ck, allow_series=False,
                              default=default)
             if v is not None:
                 params[str(var)] = v
@@ -258,60 +248,60 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
     connections: list[Connection] = []
     raw_conn = doc.get("connections") or []
     if not isinstance(raw_conn, list):
-        bad("connections", "expected a list of {from: fmu.var, to: fmu.var}")
+        ck.add("connections", "expected a list of {from: fmu.var, to: fmu.var}")
         raw_conn = []
     for i, item in enumerate(raw_conn):
         fld = f"connections[{i}]"
-        for src, dsts, sub in _expand(item, fld, bad, value_key=None):
+        for src, dsts, sub in _expand(item, fld, ck, value_key=None):
             ref = _split_ref(src)
             if ref is None or ref[0] == "scenario":
-                bad(f"{fld}.from", f"invalid source {src!r}", "fmu.variable (an FMU output)")
+                ck.add(f"{fld}.from", f"invalid source {shorten(src)}", "fmu.variable (an FMU output)")
                 continue
             for dst in dsts:
                 dref = _split_ref(dst)
                 if dref is None or dref[0] == "scenario":
-                    bad(f"{fld}.to", f"invalid destination {dst!r}", "fmu.variable")
+                    ck.add(f"{fld}.to", f"invalid destination {shorten(dst)}", "fmu.variable")
                     continue
                 connections.append(Connection(ref[0], ref[1], dref[0], dref[1], sub))
 
     inputs: list[InputBinding] = []
     raw_inputs = doc.get("inputs") or []
     if not isinstance(raw_inputs, list):
-        bad("inputs", "expected a list of {from: scenario.column, to: fmu.var}")
+        ck.add("inputs", "expected a list of {from: scenario.column, to: fmu.var}")
         raw_inputs = []
     for i, item in enumerate(raw_inputs):
         fld = f"inputs[{i}]"
-        for src, dsts, sub in _expand(item, fld, bad, value_key="value"):
-            v = _parse_value(src, f"{fld}.from", bad, allow_series=True,
+        for src, dsts, sub in _expand(item, fld, ck, value_key="value"):
+            v = _parse_value(src, f"{fld}.from", ck, allow_series=True,
                              default=item.get("default") if isinstance(item, dict) else None)
             if v is None:
                 continue
             if isinstance(item, dict) and "from" in item and not v.is_ref:
-                bad(f"{fld}.from", f"invalid source {src!r}",
+                ck.add(f"{fld}.from", f"invalid source {shorten(src)}",
                     "scenario.<column> or scenario.<key>.<key> (use value: for constants)")
                 continue
             for dst in dsts:
                 dref = _split_ref(dst)
                 if dref is None or dref[0] == "scenario":
-                    bad(f"{fld}.to", f"invalid destination {dst!r}", "fmu.variable")
+                    ck.add(f"{fld}.to", f"invalid destination {shorten(dst)}", "fmu.variable")
                     continue
                 inputs.append(InputBinding(v, dref[0], dref[1], sub))
 
     signals = dict(DEFAULT_SIGNALS)
     raw_signals = doc.get("signals") or {}
     if not isinstance(raw_signals, dict):
-        bad("signals", "expected a mapping canonical name -> fmu.var or scenario.column")
+        ck.add("signals", "expected a mapping canonical name -> fmu.var or scenario.column")
         raw_signals = {}
     for key, src in raw_signals.items():
         if not isinstance(src, str) or _split_ref(src) is None:
-            bad(f"signals.{key}", f"invalid source {src!r}", "fmu.var or scenario.column")
+            ck.add(f"signals.{key}", f"invalid source {shorten(src)}", "fmu.var or scenario.column")
             continue
         signals[str(key)] = src
 
     order = doc.get("order")
     if order is not None:
         if not isinstance(order, list) or sorted(map(str, order)) != sorted(fmus):
-            bad("order", f"must list every FMU instance exactly once, got {order!r}",
+            ck.add("order", f"must list every FMU instance exactly once, got {shorten(order)}",
                 f"a permutation of {sorted(fmus)}")
             order = None
         else:
@@ -321,20 +311,20 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
     for c in connections:
         for inst, side in ((c.src_fmu, "from"), (c.dst_fmu, "to")):
             if inst not in fmus:
-                bad(f"{c.field}.{side}", f"unknown FMU instance {inst!r}",
+                ck.add(f"{c.field}.{side}", f"unknown FMU instance {shorten(inst)}",
                     f"one of {sorted(fmus)}")
     for b in inputs:
         if b.dst_fmu not in fmus:
-            bad(f"{b.field}.to", f"unknown FMU instance {b.dst_fmu!r}", f"one of {sorted(fmus)}")
+            ck.add(f"{b.field}.to", f"unknown FMU instance {shorten(b.dst_fmu)}", f"one of {sorted(fmus)}")
     for key, src in list(signals.items()):
         inst = src.split(".", 1)[0]
         if inst != "scenario" and inst not in fmus:
             if key in DEFAULT_SIGNALS and key not in raw_signals:
                 del signals[key]  # a default that does not apply to this system
             else:
-                bad(f"signals.{key}", f"unknown FMU instance {inst!r}", f"one of {sorted(fmus)}")
+                ck.add(f"signals.{key}", f"unknown FMU instance {shorten(inst)}", f"one of {sorted(fmus)}")
     system = System(name, path, description, fmus, connections, inputs, signals, order)
-    return system, problems
+    return system, ck.problems
 
 
 def _split_ref(text: object) -> tuple[str, str] | None:
@@ -344,30 +334,30 @@ def _split_ref(text: object) -> tuple[str, str] | None:
     return (m.group(1), m.group(2)) if m else None
 
 
-def _expand(item: object, fld: str, bad, value_key: str | None):
+def _expand(item: object, fld: str, ck, value_key: str | None):
     """Yield (source, [destinations], field) for one entry, expanding the ``k`` range form."""
     if not isinstance(item, dict):
-        bad(fld, f"expected a mapping, got {type(item).__name__}", "{from: ..., to: ...}")
+        ck.add(fld, f"expected a mapping, got {type(item).__name__}", "{from: ..., to: ...}")
         return
     allowed = {"from", "to", "k", "default"} | ({value_key} if value_key else set())
     for key in item:
         if key not in allowed:
-            bad(f"{fld}.{key}", "unknown key", ", ".join(sorted(allowed)))
+            ck.add(f"{fld}.{key}", "unknown key", ", ".join(sorted(allowed)))
     has_from = "from" in item
     has_value = value_key is not None and value_key in item
     if has_from == has_value:
-        bad(fld, "needs exactly one source",
+        ck.add(fld, "needs exactly one source",
             "from: fmu.var" if value_key is None else "from: scenario.X or value: literal")
         return
     src = item["from"] if has_from else item[value_key]
     to = item.get("to")
     dsts = to if isinstance(to, list) else [to]
     if to is None or not dsts or not all(isinstance(d, str) for d in dsts):
-        bad(f"{fld}.to", f"missing or invalid destination {to!r}", "fmu.var or a list of them")
+        ck.add(f"{fld}.to", f"missing or invalid destination {shorten(to)}", "fmu.var or a list of them")
         return
     if "k" not in item:
         if (isinstance(src, str) and "{k}" in src) or any("{k}" in d for d in dsts):
-            bad(fld, "uses {k} without a range", "k: [first, last]")
+            ck.add(fld, "uses {k} without a range", "k: [first, last]")
             return
         yield src, dsts, fld
         return
@@ -375,27 +365,27 @@ def _expand(item: object, fld: str, bad, value_key: str | None):
     if (not isinstance(k, list) or len(k) != 2
             or not all(isinstance(x, int) and not isinstance(x, bool) for x in k)
             or k[0] > k[1]):
-        bad(f"{fld}.k", f"invalid range {k!r}", "[first, last] integers, first ≤ last")
+        ck.add(f"{fld}.k", f"invalid range {shorten(k)}", "[first, last] integers, first ≤ last")
         return
     if not any("{k}" in d for d in dsts):
-        bad(f"{fld}.to", "a k range needs {k} in the destination", "e.g. controller.a_ref_{k}")
+        ck.add(f"{fld}.to", "a k range needs {k} in the destination", "e.g. controller.a_ref_{k}")
         return
     for j in range(k[0], k[1] + 1):
         s = src.replace("{k}", str(j)) if isinstance(src, str) else src
         yield s, [d.replace("{k}", str(j)) for d in dsts], f"{fld} (k={j})"
 
 
-def _parse_value(val: object, fld: str, bad, *, allow_series: bool,
+def _parse_value(val: object, fld: str, ck, *, allow_series: bool,
                  default: object = None) -> Value | None:
     if isinstance(val, str) and val.startswith("scenario."):
         if _split_ref(val) is None:
-            bad(fld, f"invalid scenario reference {val!r}", "scenario.<key>[.<key>...]")
+            ck.add(fld, f"invalid scenario reference {shorten(val)}", "scenario.<key>[.<key>...]")
             return None
         return Value(ref=val, default=default)
     if isinstance(val, bool | int | float | str):
         if isinstance(val, float) and not math.isfinite(val):
-            bad(fld, f"value must be finite, got {val!r}")
+            ck.add(fld, f"value must be finite, got {shorten(val)}")
             return None
         return Value(literal=val)
-    bad(fld, f"invalid value {val!r}", "a number, true/false, a string or scenario.<key>")
+    ck.add(fld, f"invalid value {shorten(val)}", "a number, true/false, a string or scenario.<key>")
     return None

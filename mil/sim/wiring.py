@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from mil.errors import Problem
+from mil.validation import Checker, shorten
 
 if TYPE_CHECKING:
     from mil.sim.system import System
@@ -68,15 +69,12 @@ _CONVERTIBLE = {  # destination type -> source types that may feed it
 def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list[Problem]:
     """Every problem of the wiring against the FMUs' model descriptions."""
     file = str(system.path)
-    problems: list[Problem] = []
-
-    def bad(fld: str, msg: str, expected: str | None = None) -> None:
-        problems.append(Problem(file, fld, msg, expected))
+    ck = Checker(file)
 
     iface: dict[str, FmuInterface] = {}
     for inst, spec in system.fmus.items():
         if spec.fmu not in interfaces:
-            bad(f"fmus.{inst}.fmu", f"no built FMU named {spec.fmu!r}",
+            ck.add(f"fmus.{inst}.fmu", f"no built FMU named {shorten(spec.fmu)}",
                 f"one of {sorted(interfaces)}")
         else:
             iface[inst] = interfaces[spec.fmu]
@@ -88,7 +86,7 @@ def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list
         if v is None:
             near = [n for n in iface[inst].variables if n.split("_")[0] == name.split("_")[0]]
             hint = f"e.g. {', '.join(sorted(near)[:5])}" if near else None
-            bad(fld, f"FMU {iface[inst].name!r} has no variable {name!r}", hint)
+            ck.add(fld, f"FMU {shorten(iface[inst].name)} has no variable {shorten(name)}", hint)
         return v
 
     for inst, spec in system.fmus.items():
@@ -98,21 +96,21 @@ def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list
             if v is None:
                 continue
             if v.causality not in ("parameter", "input"):
-                bad(fld, f"{inst}.{pname} has causality {v.causality!r} and cannot be set",
+                ck.add(fld, f"{inst}.{pname} has causality {shorten(v.causality)} and cannot be set",
                     "a parameter (or an input held constant)")
             elif v.variability == "constant":
-                bad(fld, f"{inst}.{pname} is a constant")
+                ck.add(fld, f"{inst}.{pname} is a constant")
             if not value.is_ref:
                 msg = _literal_type_problem(value.literal, v.type)
                 if msg:
-                    bad(fld, msg, f"a {v.type} value")
+                    ck.add(fld, msg, f"a {v.type} value")
 
     fed: dict[tuple[str, str], str] = {}
 
     def feed(inst: str, name: str, fld: str) -> None:
         key = (inst, name)
         if key in fed:
-            bad(fld, f"input {inst}.{name} is already fed by {fed[key]}", "one source per input")
+            ck.add(fld, f"input {inst}.{name} is already fed by {fed[key]}", "one source per input")
         else:
             fed[key] = fld
 
@@ -120,16 +118,16 @@ def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list
         src = var(c.src_fmu, c.src_var, f"{c.field}.from")
         dst = var(c.dst_fmu, c.dst_var, f"{c.field}.to")
         if src is not None and src.causality != "output":
-            bad(f"{c.field}.from", f"{c.src_fmu}.{c.src_var} is not an output "
-                f"(causality {src.causality!r})", "an output")
+            ck.add(f"{c.field}.from", f"{c.src_fmu}.{c.src_var} is not an output "
+                f"(causality {shorten(src.causality)})", "an output")
         if dst is not None:
             if dst.causality != "input":
-                bad(f"{c.field}.to", f"{c.dst_fmu}.{c.dst_var} is not an input "
-                    f"(causality {dst.causality!r})", "an input")
+                ck.add(f"{c.field}.to", f"{c.dst_fmu}.{c.dst_var} is not an input "
+                    f"(causality {shorten(dst.causality)})", "an input")
             else:
                 feed(c.dst_fmu, c.dst_var, f"{c.field}.to")
         if src is not None and dst is not None and src.type not in _CONVERTIBLE.get(dst.type, ()):
-            bad(c.field, f"type mismatch: {c.src_fmu}.{c.src_var} is {src.type}, "
+            ck.add(c.field, f"type mismatch: {c.src_fmu}.{c.src_var} is {src.type}, "
                 f"{c.dst_fmu}.{c.dst_var} is {dst.type}", f"a {dst.type} output")
 
     for b in system.inputs:
@@ -137,14 +135,14 @@ def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list
         if dst is None:
             continue
         if dst.causality != "input":
-            bad(f"{b.field}.to", f"{b.dst_fmu}.{b.dst_var} is not an input "
-                f"(causality {dst.causality!r})", "an input")
+            ck.add(f"{b.field}.to", f"{b.dst_fmu}.{b.dst_var} is not an input "
+                f"(causality {shorten(dst.causality)})", "an input")
             continue
         feed(b.dst_fmu, b.dst_var, f"{b.field}.to")
         if not b.value.is_ref:
             msg = _literal_type_problem(b.value.literal, dst.type)
             if msg:
-                bad(f"{b.field}.value", msg, f"a {dst.type} value")
+                ck.add(f"{b.field}.value", msg, f"a {dst.type} value")
 
     for inst, spec in system.fmus.items():
         for pname in spec.parameters:
@@ -158,7 +156,7 @@ def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list
         if loose:
             shown = ", ".join(f"{inst}.{n}" for n in loose[:6])
             more = f" and {len(loose) - 6} more" if len(loose) > 6 else ""
-            bad(f"fmus.{inst}", f"input{'s' if len(loose) > 1 else ''} {shown}{more} "
+            ck.add(f"fmus.{inst}", f"input{'s' if len(loose) > 1 else ''} {shown}{more} "
                 f"{'are' if len(loose) > 1 else 'is'} not connected",
                 "a connection, an inputs entry or a constant under parameters")
 
@@ -168,25 +166,25 @@ def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list
             continue
         v = var(inst, name, f"signals.{key}")
         if v is not None and v.causality not in ("output", "input", "parameter", "local"):
-            bad(f"signals.{key}", f"{src} cannot be recorded (causality {v.causality!r})")
-    return problems
+            ck.add(f"signals.{key}", f"{src} cannot be recorded (causality {shorten(v.causality)})")
+    return ck.problems
 
 
 def _literal_type_problem(value: object, fmi_type: str) -> str | None:
     if fmi_type == "Boolean":
         if isinstance(value, bool) or value in (0, 1):
             return None
-        return f"expected true/false, got {value!r}"
+        return f"expected true/false, got {shorten(value)}"
     if fmi_type in ("Integer", "Enumeration"):
         if isinstance(value, int) and not isinstance(value, bool):
             return None
-        return f"expected an integer, got {value!r}"
+        return f"expected an integer, got {shorten(value)}"
     if fmi_type == "Real":
         if isinstance(value, int | float) and not isinstance(value, bool):
             return None
-        return f"expected a number, got {value!r}"
+        return f"expected a number, got {shorten(value)}"
     if fmi_type == "String":
-        return None if isinstance(value, str) else f"expected a string, got {value!r}"
+        return None if isinstance(value, str) else f"expected a string, got {shorten(value)}"
     return None
 
 
