@@ -105,7 +105,7 @@ def test_html_escapes_names_and_messages(tmp_path, info, results):
     assert "<script>alert" not in index and "<img src=x" not in index
     assert "&lt;script&gt;alert(&quot;x&quot;)&lt;/script&gt;&amp;amp" in index
     page = (tmp_path / "scenarios" / page_name(EVIL)).read_text()
-    assert page_name(EVIL) == "cutin__script_alert_x_script_amp.html"
+    assert page_name(EVIL).startswith("cutin__script_alert_x_script_amp-")
     assert "<img src=x" not in page and "<b>bold</b>" not in page and "<bad>" not in page
     # the embedded plot data cannot end its <script> element early
     for name in ("cutin_a",):
@@ -148,7 +148,8 @@ def test_partial_report_says_so(tmp_path, info, results):
 def test_every_file_is_written_whole(tmp_path, info, results):
     writer = ReportWriter(tmp_path, info)
     writer.add(results[0])
-    leftovers = [p.name for p in tmp_path.rglob(".*")]
+    leftovers = [p.name for p in tmp_path.rglob(".*")
+                 if p.name not in (".mil-run.lock", ".mil-report-files")]
     assert leftovers == []  # no temporary files left behind by the atomic writes
 
 
@@ -169,6 +170,6 @@ def test_report_renders_in_headless_chromium(tmp_path, info, results):
     assert shot.stat().st_size > 10_000
     assert "2 passed, 1 failed, 1 errors of 4 runs" in dom
     assert "<script>alert" not in dom and "<img" not in dom  # shown as text, not markup
-    shot, dom = render(tmp_path / "report" / "scenarios" / "cutin_a.html", tmp_path)
+    shot, dom = render(tmp_path / "report" / "scenarios" / page_name("cutin_a"), tmp_path)
     # the plots were drawn by the page's script: one <path> per series at least
     assert dom.count('class="plot"') >= 3 and dom.count("<path") >= 6

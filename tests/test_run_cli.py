@@ -28,6 +28,7 @@ from mil_run_support import (
 
 from mil.cli import main
 from mil.errors import EXIT_BAD_INPUT, EXIT_ERROR, EXIT_FAIL, EXIT_INTERRUPTED, EXIT_OK
+from mil.report.names import page_name
 from mil.sim.plan import execute, prepare
 from mil.sim.system import SYSTEMS_DIR
 
@@ -93,7 +94,7 @@ def test_shipped_scenarios_with_every_shipped_system(tmp_path, fmu_dir):
     index = (out / "index.html").read_text()
     assert 'id="comparison"' in index  # several systems: the comparison section
     for r in doc["results"]:
-        page = (out / "scenarios" / f"{r['scenario']}.html").read_text()
+        page = (out / "scenarios" / page_name(r["scenario"])).read_text()
         assert 'id="plots-all"' in page  # every system's signals overlaid
         assert f'id="system-{r["system"]}"' in page
     assert set(doc["provenance"]["fmus"]) >= {"plant"}

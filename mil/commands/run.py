@@ -27,6 +27,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--keep-going", action="store_true",
                         help="run the valid scenarios even if some files are malformed (they "
                              "are reported as input errors, exit code 2)")
+    parser.add_argument("--allow-external-trajectories", action="store_true",
+                        help="accept scenario trajectories outside the scenario's folder "
+                             "(absolute paths, '..', symlinks out of it); default: refused")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -34,7 +37,7 @@ def run(args) -> int:
     import sys
     from pathlib import Path
 
-    from mil.errors import InputError
+    from mil.errors import InputError, printable
     from mil.sim.plan import verify
 
     if args.jobs is not None and args.jobs < 1:
@@ -42,6 +45,8 @@ def run(args) -> int:
     fmu_paths = None
     if args.fmus:
         folder = Path(args.fmus)
+        if not folder.is_dir():
+            raise InputError("not a folder", file=str(folder), field="--fmus")
         fmu_paths = {p.stem: p for p in sorted(folder.glob("*.fmu"))}
         if not fmu_paths:
             raise InputError("no .fmu files in this folder", file=str(folder), field="--fmus")
@@ -54,9 +59,10 @@ def run(args) -> int:
         fmu_dir=args.fmu_dir,
         fmu_paths=fmu_paths,
         keep_going=args.keep_going,
+        allow_external_trajectories=True if args.allow_external_trajectories else None,
         progress=not args.no_progress,
         command=["mil", *sys.argv[1:]] if sys.argv and "mil" in sys.argv[0] else ["mil", "run"],
     )
     print(summary.text())
-    print(f"report: {summary.index_html}")
+    print(f"report: {printable(summary.index_html)}")
     return summary.exit_code

@@ -1,6 +1,7 @@
 """File names inside a report folder, trace CSVs and atomic writes."""
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import re
@@ -8,17 +9,29 @@ import tempfile
 from pathlib import Path
 
 _SAFE_RE = re.compile(r"[^A-Za-z0-9_.-]+")
+#: Longest slug in a report file name: with the hash and suffix a name stays far below the
+#: 255-byte limit of file systems, whatever the scenario and system names.
+_MAX_SLUG = 60
+
+
+def _slug(text: str) -> str:
+    return _SAFE_RE.sub("_", text).strip("._")[:_MAX_SLUG].strip("._") or "scenario"
+
+
+def _short_hash(*parts: str) -> str:
+    joined = "\0".join(parts).encode("utf-8", "surrogateescape")
+    return hashlib.sha256(joined).hexdigest()[:10]
 
 
 def page_name(scenario: str) -> str:
-    """File name of a scenario's page (scenario names are [A-Za-z0-9_.-]+ already)."""
-    safe = _SAFE_RE.sub("_", scenario).strip(".") or "scenario"
-    return f"{safe}.html"
+    """File name of a scenario's page: a readable slug plus a hash of the exact name, so
+    distinct names (``dup``, ``.dup``, ``dup.``) never share a page."""
+    return f"{_slug(scenario)}-{_short_hash(scenario)}.html"
 
 
 def trace_name(scenario: str, system: str) -> str:
-    """File name of a run's recorded outputs."""
-    return page_name(f"{scenario}.{system}")[: -len(".html")] + ".csv"
+    """File name of a run's recorded outputs (unique per scenario × system)."""
+    return f"{_slug(scenario)}.{_slug(system)}-{_short_hash(scenario, system)}.csv"
 
 
 def trace_csv(outputs: dict) -> str:
@@ -40,7 +53,10 @@ def atomic_write(path: Path, text: str) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+        # backslashreplace: a file name with undecodable bytes (kept by Python as lone
+        # surrogates) is written as its escape instead of failing the whole report
+        with os.fdopen(fd, "w", encoding="utf-8", errors="backslashreplace",
+                       newline="\n") as f:
             f.write(text)
         os.chmod(tmp, 0o644)  # mkstemp makes it private; a report is for reading
         os.replace(tmp, path)

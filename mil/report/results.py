@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import math
 import platform
+import re
 import socket
 from collections import Counter
 from dataclasses import dataclass, field
@@ -83,7 +84,8 @@ def summarize(results: list[dict]) -> dict:
 # --- results.json -------------------------------------------------------------------------
 
 
-def results_document(info: RunInfo, results: list[dict], state: str) -> dict:
+def results_document(info: RunInfo, results: list[dict], state: str,
+                     error: str | None = None) -> dict:
     keep = ("scenario", "system", "status", "message", "warnings", "collision",
             "scenario_file", "scenario_hash",
             "description", "verdicts", "metrics", "steps", "simulated_s", "wall_s",
@@ -92,7 +94,8 @@ def results_document(info: RunInfo, results: list[dict], state: str) -> dict:
         "schema": RESULTS_SCHEMA,
         "run": {"name": info.name, "state": state, "started_utc": info.started_utc,
                 "written_utc": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-                "command": info.command, "planned": info.planned, "finished": len(results)},
+                "command": info.command, "planned": info.planned, "finished": len(results),
+                **({"error": error} if error else {})},
         "provenance": provenance(info),
         "summary": summarize(results),
         "input_errors": info.input_errors,
@@ -110,8 +113,9 @@ def _json_safe(x):
     return x
 
 
-def write_results_json(out: Path, info: RunInfo, results: list[dict], state: str) -> Path:
-    doc = _json_safe(results_document(info, results, state))
+def write_results_json(out: Path, info: RunInfo, results: list[dict], state: str,
+                       error: str | None = None) -> Path:
+    doc = _json_safe(results_document(info, results, state, error))
     path = out / "results.json"
     atomic_write(path, json.dumps(doc, indent=1, allow_nan=False) + "\n")
     return path
@@ -186,8 +190,28 @@ def junit_document(info: RunInfo, results: list[dict]) -> ET.Element:
     return root
 
 
+#: Characters XML 1.0 does not allow (control characters, lone surrogates, U+FFFE/FFFF).
+_NOT_XML = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def _xml_text(text: str) -> str:
+    """``text`` with the characters XML cannot carry escaped as ``\\x1b`` etc."""
+    return _NOT_XML.sub(lambda m: repr(m.group())[1:-1], text)
+
+
+def _xml_safe(root: ET.Element) -> None:
+    """Escape what XML cannot carry in every attribute and text (names, messages and FMU
+    logs come from users): junit.xml stays well-formed whatever they contain."""
+    for el in root.iter():
+        for key, value in el.attrib.items():
+            el.attrib[key] = _xml_text(value)
+        if el.text:
+            el.text = _xml_text(el.text)
+
+
 def write_junit(out: Path, info: RunInfo, results: list[dict]) -> Path:
     root = junit_document(info, results)
+    _xml_safe(root)
     ET.indent(root)
     text = ET.tostring(root, encoding="unicode", xml_declaration=False)
     path = out / "junit.xml"

@@ -1,12 +1,114 @@
-"""The incremental report writer: pages as results arrive, summaries at intervals."""
+"""The incremental report writer: pages as results arrive, summaries at intervals.
+
+The report folder is *owned* for the duration of a run: it is locked (a second `mil run` on
+it fails at once), an earlier mil report in it is removed first (only the files that report
+listed in its manifest, never other files), and a write failure (full disk, read-only
+folder, a name the file system refuses) stops the writing with one clear error instead of a
+traceback, leaving a ``results.json`` that says so where it can still be written.
+"""
 from __future__ import annotations
 
+import errno
+import fcntl
+import json
+import os
 import time
 from pathlib import Path
 
+from mil.errors import MilError, printable
 from mil.report.html import index_html, scenario_html
 from mil.report.names import atomic_write, page_name, trace_csv, trace_name
-from mil.report.results import RunInfo, write_junit, write_results_json
+from mil.report.results import RESULTS_SCHEMA, RunInfo, write_junit, write_results_json
+
+#: Hidden files of a report folder: the lock held while a run writes, and the manifest of
+#: every file the report wrote (one relative path per line, appended before each write).
+LOCK_FILE = ".mil-run.lock"
+MANIFEST_FILE = ".mil-report-files"
+_TOP_FILES = ("index.html", "results.json", "junit.xml")
+
+
+class OutputError(MilError):
+    """The report cannot be written (exit code 2: the output is unusable)."""
+
+
+def _describe(exc: BaseException, path: Path) -> str:
+    if isinstance(exc, OSError):
+        why = {errno.ENOSPC: "no space left on the device", errno.EROFS: "read-only file system",
+               errno.EACCES: "permission denied", errno.ENAMETOOLONG: "file name too long",
+               errno.EDQUOT: "disk quota exceeded"}.get(exc.errno, exc.strerror or str(exc))
+    else:
+        why = f"{type(exc).__name__}: {exc}"
+    return f"{printable(path, 300)}: cannot write the report ({why})"
+
+
+class _Lock:
+    """An exclusive, non-blocking ``flock`` on the report folder's lock file."""
+
+    def __init__(self, folder: Path):
+        path = folder / LOCK_FILE
+        self.fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o644)
+        try:
+            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(self.fd, 32, 0).decode("ascii", "replace").strip()
+            os.close(self.fd)
+            raise OutputError(
+                f"{printable(folder, 300)}: another `mil run` (pid {holder or '?'}) is writing "
+                "its report in this folder (choose another --out, or wait for it)") from None
+        os.ftruncate(self.fd, 0)
+        os.pwrite(self.fd, f"{os.getpid()}\n".encode(), 0)
+
+    def release(self) -> None:
+        if self.fd is not None:
+            os.close(self.fd)  # closing releases the flock
+            self.fd = None
+
+
+def _is_mil_report(folder: Path) -> bool:
+    if (folder / MANIFEST_FILE).is_file():
+        return True
+    try:
+        with open(folder / "results.json", encoding="utf-8") as f:
+            return json.loads(f.read(1 << 26)).get("schema") == RESULTS_SCHEMA
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def _earlier_report_files(folder: Path) -> list[str]:
+    """Relative paths of the earlier report's files (its manifest, else its results.json)."""
+    names: list[str] = list(_TOP_FILES)
+    try:
+        names += (folder / MANIFEST_FILE).read_text(encoding="utf-8").splitlines()
+    except OSError:
+        try:
+            doc = json.loads((folder / "results.json").read_text(encoding="utf-8"))
+            names += [r.get("trace_csv") or "" for r in doc.get("results", [])]
+        except (OSError, ValueError, AttributeError):
+            pass
+    safe = []
+    for name in dict.fromkeys(n.strip() for n in names if n and n.strip()):
+        p = Path(name)
+        if not p.is_absolute() and ".." not in p.parts and len(p.parts) <= 2:
+            safe.append(name)
+    return safe
+
+
+def clear_earlier_report(folder: Path) -> int:
+    """Remove the files of an earlier mil report in ``folder`` (only those); returns how
+    many were removed. Files the report did not write are never touched."""
+    if not _is_mil_report(folder):
+        return 0
+    removed = 0
+    for name in _earlier_report_files(folder):
+        p = folder / name
+        if p.is_symlink() or p.is_file():
+            p.unlink(missing_ok=True)
+            removed += 1
+    sub = folder / "scenarios"
+    if sub.is_dir() and not any(sub.iterdir()):
+        sub.rmdir()
+    (folder / MANIFEST_FILE).unlink(missing_ok=True)
+    return removed
 
 
 class ReportWriter:
@@ -14,7 +116,9 @@ class ReportWriter:
 
     Scenario pages are written when their result arrives; ``results.json``, ``junit.xml`` and
     ``index.html`` at most every ``interval_s`` and at the end, so a killed run leaves a
-    valid report of what had finished.
+    valid report of what had finished. A write failure is kept in :attr:`failure` (later
+    writes are skipped, :attr:`failed` tells the run to stop) and raised by :meth:`finish`
+    as an :class:`OutputError`, after a last attempt to record it in ``results.json``.
     """
 
     def __init__(self, out_dir: Path, info: RunInfo, interval_s: float = 2.0):
@@ -22,21 +126,66 @@ class ReportWriter:
         self.info = info
         self.results: list[dict] = []
         self.interval_s = interval_s
+        self.failure: str | None = None
         self._last = 0.0
-        (self.out / "scenarios").mkdir(parents=True, exist_ok=True)
-        self.write_summary("running")
+        self._lock: _Lock | None = None
+        self._manifest = None
+        try:
+            if self.out.exists() and not self.out.is_dir():
+                raise OutputError(f"{printable(self.out, 300)}: --out names a file, not a "
+                                  "folder")
+            self.out.mkdir(parents=True, exist_ok=True)
+            self._lock = _Lock(self.out)
+            clear_earlier_report(self.out)
+            (self.out / "scenarios").mkdir(exist_ok=True)
+            self._manifest = open(self.out / MANIFEST_FILE, "a", encoding="utf-8")  # noqa: SIM115
+            self._write(self.write_summary, "running")
+        except OSError as exc:
+            self.close()
+            raise OutputError(_describe(exc, self.out)) from None
+        except OutputError:
+            self.close()
+            raise
+        if self.failure:
+            self.close()
+            raise OutputError(self.failure)
+
+    @property
+    def failed(self) -> bool:
+        return self.failure is not None
+
+    def _note(self, *names: str) -> None:
+        """Record files in the manifest before they are written (a crash in between leaves
+        them listed, so the next run on this folder still removes them)."""
+        self._manifest.write("".join(f"{n}\n" for n in names))
+        self._manifest.flush()
+
+    def _write(self, fn, *args) -> None:
+        if self.failure:
+            return
+        try:
+            fn(*args)
+        except (OSError, UnicodeError, ValueError) as exc:
+            where = getattr(exc, "filename", None) or self.out
+            self.failure = _describe(exc, Path(os.fsdecode(where)))
 
     def add(self, result: dict) -> None:
-        outputs = result.pop("outputs", None)
-        if outputs:
-            name = trace_name(result["scenario"], result["system"])
-            atomic_write(self.out / "scenarios" / name, trace_csv(outputs))
-            result["trace_csv"] = f"scenarios/{name}"
         self.results.append(result)
+        self._write(self._add, result)
+
+    def _add(self, result: dict) -> None:
+        outputs = result.pop("outputs", None)
+        page = f"scenarios/{page_name(result['scenario'])}"
+        if outputs:
+            name = f"scenarios/{trace_name(result['scenario'], result['system'])}"
+            self._note(name, page)
+            atomic_write(self.out / name, trace_csv(outputs))
+            result["trace_csv"] = name
+        else:
+            self._note(page)
         same = [r for r in self.results if r["scenario"] == result["scenario"]]
         same.sort(key=lambda r: r["system"])
-        atomic_write(self.out / "scenarios" / page_name(result["scenario"]),
-                     scenario_html(self.info, result["scenario"], same))
+        atomic_write(self.out / page, scenario_html(self.info, result["scenario"], same))
         if time.monotonic() - self._last >= self.interval_s:
             self.write_summary("running")
 
@@ -45,11 +194,36 @@ class ReportWriter:
 
     def write_summary(self, state: str) -> None:
         rs = self.ordered()
-        write_results_json(self.out, self.info, rs, state)
+        if self._manifest is not None:
+            self._note(*_TOP_FILES)
+        write_results_json(self.out, self.info, rs, state, error=self.failure)
         write_junit(self.out, self.info, rs)
         atomic_write(self.out / "index.html", index_html(self.info, rs, state))
         self._last = time.monotonic()
 
     def finish(self, state: str = "complete") -> Path:
-        self.write_summary(state)
+        """The final summaries; raises OutputError when the report could not be written
+        (``results.json`` then says ``"state": "failed"`` if it can still be written)."""
+        try:
+            self._write(self.write_summary, state)
+            if self.failure:
+                try:  # the one file a tool reads: say what happened, if possible
+                    write_results_json(self.out, self.info, self.ordered(), "failed",
+                                       error=self.failure)
+                except (OSError, UnicodeError, ValueError):
+                    pass
+                raise OutputError(self.failure)
+        finally:
+            self.close()
         return self.out / "index.html"
+
+    def close(self) -> None:
+        if self._manifest is not None:
+            try:
+                self._manifest.close()
+            except OSError:
+                pass
+            self._manifest = None
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None

@@ -78,6 +78,14 @@ def _fmu_paths_here(job: Job, blobs: Mapping[str, bytes] | None) -> dict[str, st
     return paths
 
 
+def cleanup_blobs() -> None:
+    """Remove this process's folder of shipped FMU bytes (if any)."""
+    if _BLOB_DIR is not None:
+        import shutil
+
+        shutil.rmtree(_BLOB_DIR, ignore_errors=True)
+
+
 def _cosim(job: Job, blobs: Mapping[str, bytes] | None):
     """This process's CoSimulation for the job's system (FMUs extracted once, reused)."""
     from mil.sim.master import CoSimulation

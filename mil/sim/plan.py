@@ -55,7 +55,8 @@ def expand_patterns(patterns: list[str]) -> list[Path]:
         else:
             found = [p] if p.is_file() else []
             if not found:
-                raise InputError("no such scenario file", file=pat)
+                raise InputError("not a regular file" if p.exists() else "no such scenario file",
+                                 file=pat)
         if not found:
             raise InputError("matches no scenario file", file=pat)
         files += found
@@ -91,24 +92,28 @@ class Plan:
 def prepare(patterns: list[str], *, systems: list[str] | None = None,
             out_dir: str | Path | None = None, fmu_dir: str | Path | None = None,
             fmu_paths: Mapping[str, str | Path] | None = None, keep_going: bool = False,
-            command: list[str] | None = None) -> Plan:
+            command: list[str] | None = None,
+            allow_external_trajectories: bool | None = None) -> Plan:
     """Load and check every input, build the FMUs the systems need, plan the jobs.
 
     Nothing is written but the FMU build cache: malformed scenario or system files, unknown
     systems and scenario references a system cannot resolve raise one ValidationError
     listing every problem (exit code 2), unless ``keep_going`` (malformed scenario files
-    are then listed as input errors and the rest runs).
+    are then listed as input errors and the rest runs). Prebuilt ``fmu_paths`` are checked
+    as archives first (:func:`mil.sim.fmu_check.check_fmus`). A trajectory outside its
+    scenario's folder is an error unless ``allow_external_trajectories``.
     """
     from mil.errors import Problem, ValidationError
     from mil.report import RunInfo
     from mil.scenario import load_scenarios
     from mil.sim.fmu_cache import file_sha256
+    from mil.sim.fmu_check import check_fmus
     from mil.sim.master import CoSimulation, scenario_hash
     from mil.sim.system import load_system, system_path
-    from mil.sim.wiring import FmuInterface
 
     files = expand_patterns(patterns)
-    scenarios, errors = load_scenarios(files)
+    scenarios, errors = load_scenarios(
+        files, allow_external_trajectories=allow_external_trajectories)
     problems = [p for e in errors for p in e.problems]
     by_name: dict[str, str] = {}
     unique = []
@@ -142,11 +147,13 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
     if sys_problems or (problems and not keep_going):
         raise ValidationError(problems + sys_problems)
 
+    if fmu_paths is not None:
+        check_fmus(fmu_paths)  # before anything reads them: exit 2 naming the file
     if fmu_paths is None:
         fmu_paths = _build_fmus(fmu_dir, {f.fmu for s in parsed.values()
                                           for f in s.fmus.values()})
     fmu_paths = {k: Path(v) for k, v in fmu_paths.items()}
-    interfaces = {n: FmuInterface.read(n, p) for n, p in fmu_paths.items()}
+    interfaces = _read_interfaces(fmu_paths)
     loaded = {}
     for name, s in parsed.items():
         try:
@@ -193,6 +200,24 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
     return Plan(jobs, info, out, input_errors)
 
 
+def _read_interfaces(fmu_paths: Mapping[str, Path]) -> dict:
+    """Every FMU's interface; a model description fmpy cannot read is bad input."""
+    from mil.errors import Problem, ValidationError, printable
+    from mil.sim.wiring import FmuInterface
+
+    interfaces, problems = {}, []
+    for name, path in fmu_paths.items():
+        try:
+            interfaces[name] = FmuInterface.read(name, path)
+        except Exception as exc:  # noqa: BLE001 - fmpy raises whatever its parser meets
+            problems.append(Problem(str(path), "modelDescription.xml",
+                                    f"cannot be read: {printable(exc, 200)}",
+                                    "an FMI 2.0 model description"))
+    if problems:
+        raise ValidationError(problems)
+    return interfaces
+
+
 def _predictor_meta(path: Path) -> dict:
     """Provenance of the predictor's weights (resources/lstm/meta.json inside the FMU)."""
     import json
@@ -224,9 +249,12 @@ def execute(plan: Plan, *, workers: int | None = None, scheduler: str | None = N
 
     if scheduler:
         _check_scheduler(scheduler)  # before anything is written
+    # The writer locks the folder and clears an earlier report; a write failure stops the
+    # run and finish() raises it (OutputError, exit code 2) after recording it if it can.
     writer = ReportWriter(plan.out_dir, plan.info, interval_s=report_interval_s)
     results, interrupted = run_jobs(plan.jobs, workers=workers, scheduler=scheduler,
-                                    on_result=writer.add, progress=progress)
+                                    on_result=writer.add, progress=progress,
+                                    should_stop=lambda: writer.failed)
     index = writer.finish("interrupted" if interrupted else "complete")
     statuses = {r["status"] for r in results}
     if interrupted:
@@ -259,10 +287,12 @@ def verify(patterns: list[str], *, systems: list[str] | None = None,
            scheduler: str | None = None, fmu_dir: str | Path | None = None,
            fmu_paths: Mapping[str, str | Path] | None = None, keep_going: bool = False,
            progress: bool = True, command: list[str] | None = None,
-           report_interval_s: float = 2.0) -> RunSummary:
+           report_interval_s: float = 2.0,
+           allow_external_trajectories: bool | None = None) -> RunSummary:
     """Everything `mil run` does: :func:`prepare` (load, check, build), then :func:`execute`
     (simulate, judge, report). Arguments map 1:1 to the command's options."""
     plan = prepare(patterns, systems=systems, out_dir=out_dir, fmu_dir=fmu_dir,
-                   fmu_paths=fmu_paths, keep_going=keep_going, command=command)
+                   fmu_paths=fmu_paths, keep_going=keep_going, command=command,
+                   allow_external_trajectories=allow_external_trajectories)
     return execute(plan, workers=workers, scheduler=scheduler, progress=progress,
                    report_interval_s=report_interval_s)

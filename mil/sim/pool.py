@@ -25,8 +25,12 @@ def default_workers() -> int:
 
 def run_jobs(jobs: list[Job], *, workers: int | None = None, scheduler: str | None = None,
              on_result: Callable[[dict], None] | None = None,
-             progress: bool = True) -> tuple[list[dict], bool]:
+             progress: bool = True,
+             should_stop: Callable[[], bool] | None = None) -> tuple[list[dict], bool]:
     """Run every job; returns (results in job order, interrupted?).
+
+    ``should_stop``: polled as results arrive; when it returns True the run ends as on
+    Ctrl-C (e.g. the report can no longer be written), but is not "interrupted".
 
     ``workers``: local worker processes (default: all cores); 0 runs the jobs in this
     process (no isolation: a crash or Ctrl-C reaches the models).
@@ -44,14 +48,14 @@ def run_jobs(jobs: list[Job], *, workers: int | None = None, scheduler: str | No
         if on_result is not None:
             on_result(r)
 
-    stop = _StopFlag()
+    stop = _StopFlag(should_stop)
     try:
         with stop.on_sigint():
             if scheduler:
                 _run_dask(jobs, scheduler, done, stop)
             elif workers == 0:  # in this process (debugging, benchmarks)
                 for job in jobs:
-                    r = None if stop.is_set() else run_job(job)
+                    r = None if stop.halted() else run_job(job)
                     if r is None:
                         break
                     done(r)
@@ -75,10 +79,15 @@ class _StopFlag:
     terminated, finished results kept), a second one raises KeyboardInterrupt.
     """
 
-    def __init__(self):
+    def __init__(self, should_stop: Callable[[], bool] | None = None):
         import threading
 
         self._event = threading.Event()
+        self._should_stop = should_stop or (lambda: False)
+
+    def halted(self) -> bool:
+        """Stop now: Ctrl-C, or the caller's ``should_stop``."""
+        return self._event.is_set() or self._should_stop()
 
     def set(self) -> None:
         from mil.sim import master
@@ -117,33 +126,95 @@ class _StopFlag:
         return guard()
 
 
-def _worker_init() -> None:
-    """Worker initializer: Ctrl-C is the parent's to handle (it stops the workers)."""
+# --- worker lifetime -----------------------------------------------------------------------
+
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+_STARTED = None  # shared flags (one byte per job) set by a worker when it starts a job
+
+
+def _cleanup_and_exit(_sig=None, _frame=None) -> None:
+    """Remove this worker's temporary folders (extracted FMUs, shipped FMU bytes), then
+    exit at once: on SIGTERM (parent gone, or Ctrl-C in the parent) and from the watchdog."""
+    from mil.sim import fmu_cache, jobs
+
+    fmu_cache._cleanup_extracted()
+    jobs.cleanup_blobs()
+    os._exit(143)
+
+
+def _die_with_parent(main_pid: int) -> None:
+    """Workers must not outlive ``mil``: the kernel sends SIGTERM when the worker's parent
+    (the forkserver, which itself exits when the mil process goes) dies
+    (``PR_SET_PDEATHSIG``), and a watchdog thread checks every 0.5 s that the mil process
+    still runs (it covers a parent that died before the prctl, and non-Linux systems)."""
+    import ctypes
+    import signal
+    import threading
+
+    signal.signal(signal.SIGTERM, _cleanup_and_exit)
+    parent = os.getppid()
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
+    except (OSError, AttributeError):  # not Linux: the watchdog alone
+        pass
+
+    def alive(pid: int) -> bool:
+        try:
+            with open(f"/proc/{pid}/stat", "rb") as f:
+                return f.read().rsplit(b")", 1)[-1].split()[0] not in (b"Z", b"X")
+        except FileNotFoundError:
+            return False
+        except OSError:  # no /proc: ask the kernel
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                return False
+            except PermissionError:
+                pass
+            return True
+
+    def watch() -> None:
+        while os.getppid() == parent and alive(main_pid):
+            time.sleep(0.5)
+        _cleanup_and_exit()
+
+    threading.Thread(target=watch, name="mil-parent-watchdog", daemon=True).start()
+
+
+def _worker_init(main_pid: int | None = None, started=None) -> None:
+    """Worker initializer: Ctrl-C is the parent's to handle (it stops the workers); the
+    worker dies with ``mil`` and removes its temporary folders."""
     import signal
 
+    global _STARTED
     os.setpgrp()  # the terminal's Ctrl-C goes to the foreground group, not to us
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if main_pid is not None:
+        _die_with_parent(main_pid)
+    _STARTED = started
     import mil.sim.worker_env  # noqa: F401 - for spawn; forkserver workers have it preloaded
+
+
+def _run_tracked(job: Job, slot: int) -> dict | None:
+    """run_job, marking the job as started first: after a crash the parent knows which
+    jobs were running (the suspects) and which never started (innocent)."""
+    if _STARTED is not None:
+        _STARTED[slot] = 1
+    return run_job(job)
 
 
 #: What the forkserver imports once, before it forks workers: each worker then starts
 #: without importing numpy, fmpy and CasADi itself (~0.15 s of its start-up).
 WORKER_PRELOAD = ("mil.sim.worker_env", "mil.sim.jobs", "mil.sim.master", "mil.criteria",
                   "casadi")
+#: Crashes with no job running (a worker killed while idle) before the remaining jobs are
+#: run one at a time (bounds the retries when workers keep dying).
+_MAX_IDLE_CRASHES = 3
 
 
-def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],
-              stop: _StopFlag) -> None:
-    """Local process pool; a crashed worker costs only the job it was running.
-
-    A worker that dies (segfault, os._exit, OOM kill) breaks the whole pool and fails every
-    unfinished future, so the culprit is unknown. The unfinished jobs are then rerun in a
-    one-worker pool, where jobs run in order: when that one breaks, the first unfinished
-    job is the one that crashed it (reported as ERROR) and the rest go on.
-    """
+def _context():
     import multiprocessing as mp
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-    from concurrent.futures.process import BrokenProcessPool
 
     # forkserver: workers start from a clean process (no threads or FMU libraries of the
     # parent inherited) and cheaper than spawn.
@@ -151,52 +222,94 @@ def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],
     ctx = mp.get_context("forkserver" if "forkserver" in methods else "spawn")
     if ctx.get_start_method() == "forkserver":
         ctx.set_forkserver_preload(list(WORKER_PRELOAD))  # no effect once it runs
-    pending, isolate = list(jobs), False
-    while pending:
-        pool = ProcessPoolExecutor(max_workers=1 if isolate else min(workers, len(pending)),
-                                   mp_context=ctx, initializer=_worker_init)
-        futures = [(pool.submit(run_job, job), job) for job in pending]
-        job_of = {fut: job for fut, job in futures}
-        reported: set[int] = set()
-        broken = False
+    return ctx
 
-        def report(fut, job, reported: set[int] = reported) -> bool:
-            """Report a finished future; False when it died with the pool."""
-            try:
-                done(fut.result())
-            except BrokenProcessPool:
-                return False
-            except Exception as exc:  # noqa: BLE001 - e.g. a result that does not unpickle
-                done(crash_result(job, f"worker failed: {type(exc).__name__}: {exc}"))
-            reported.add(job.index)
-            return True
 
-        waiting = set(job_of)
-        while waiting and not broken and not stop.is_set():
-            finished, waiting = wait(waiting, timeout=0.2, return_when=FIRST_COMPLETED)
-            for fut in sorted(finished, key=lambda f: job_of[f].index):
-                if not report(fut, job_of[fut]):
-                    broken = True
-        if stop.is_set():  # Ctrl-C: keep what finished, stop the workers now
-            procs = list((getattr(pool, "_processes", None) or {}).values())
-            pool.shutdown(wait=False, cancel_futures=True)
-            for proc in procs:
-                proc.terminate()
-            for proc in procs:
-                proc.join(timeout=5)
+def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],
+              stop: _StopFlag) -> None:
+    """Local process pool; a crashed worker costs only the job it was running.
+
+    A worker that dies (segfault, os._exit, OOM kill) breaks the whole pool and fails every
+    unfinished future. Each worker marks a job as started in shared memory, so the jobs
+    that were running are known (the suspects, at most one per worker); the others go on
+    in a new pool of full size. The suspects run last, one at a time in a one-worker pool,
+    where a job that crashes it again is reported as ERROR.
+    """
+    ctx = _context()
+    slot = {job.index: k for k, job in enumerate(jobs)}
+    started = ctx.RawArray("b", max(len(jobs), 1))
+    pending, suspects, idle_crashes = list(jobs), [], 0
+    while pending or suspects:
+        isolate = not pending
+        batch = pending if pending else suspects[:]
+        for job in batch:
+            started[slot[job.index]] = 0
+        left, halted = _run_batch(ctx, batch, 1 if isolate else min(workers, len(batch)),
+                                  done, stop, slot, started)
+        if halted:
             return
-        pool.shutdown(wait=True, cancel_futures=True)
-        if not broken:
-            return
+        if isolate:
+            if left:  # one job at a time: the started one crashed the worker
+                culprit = next((j for j in left if started[slot[j.index]]), left[0])
+                done(crash_result(culprit, "the worker process crashed while running this "
+                                           "scenario (segfault, kill or os._exit)"))
+                left = [j for j in left if j.index != culprit.index]
+            suspects = left
+            continue
+        running = [j for j in left if started[slot[j.index]]]
+        if left and not running:
+            idle_crashes += 1
+        if idle_crashes > _MAX_IDLE_CRASHES:
+            running = left
+        suspects += running
+        ran = {j.index for j in running}
+        pending = [j for j in left if j.index not in ran]
+
+
+def _run_batch(ctx, batch: list[Job], n_workers: int, done: Callable[[dict], None],
+               stop: _StopFlag, slot: dict[int, int], started) -> tuple[list[Job], bool]:
+    """Run ``batch`` in one pool; returns (jobs without a result, halted?)."""
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    pool = ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx,
+                               initializer=_worker_init, initargs=(os.getpid(), started))
+    futures = [(pool.submit(_run_tracked, job, slot[job.index]), job) for job in batch]
+    job_of = {fut: job for fut, job in futures}
+    reported: set[int] = set()
+    broken = False
+
+    def report(fut, job) -> bool:
+        """Report a finished future; False when it died with the pool."""
+        try:
+            done(fut.result())
+        except BrokenProcessPool:
+            return False
+        except Exception as exc:  # noqa: BLE001 - e.g. a result that does not unpickle
+            done(crash_result(job, f"worker failed: {type(exc).__name__}: {exc}"))
+        reported.add(job.index)
+        return True
+
+    waiting = set(job_of)
+    while waiting and not broken and not stop.halted():
+        finished, waiting = wait(waiting, timeout=0.2, return_when=FIRST_COMPLETED)
+        for fut in sorted(finished, key=lambda f: job_of[f].index):
+            if not report(fut, job_of[fut]):
+                broken = True
+    if stop.halted():  # Ctrl-C (or the report failed): keep what finished, stop the workers
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            proc.terminate()  # SIGTERM: the worker removes its temporary folders and exits
+        for proc in procs:
+            proc.join(timeout=5)
+        return [], True
+    pool.shutdown(wait=True, cancel_futures=True)
+    if broken:
         for fut, job in futures:  # results that arrived before the break still count
             if job.index not in reported and fut.done() and fut.exception() is None:
                 report(fut, job)
-        left = [job for _, job in futures if job.index not in reported]
-        if isolate and left:
-            done(crash_result(left[0], "the worker process crashed while running this "
-                                        "scenario (segfault, kill or os._exit)"))
-            left = left[1:]
-        pending, isolate = left, True
+    return [job for _, job in futures if job.index not in reported], False
 
 
 def _run_dask(jobs: list[Job], address: str, done: Callable[[dict], None],
@@ -214,7 +327,7 @@ def _run_dask(jobs: list[Job], address: str, done: Callable[[dict], None],
         by_key = {f.key: j for f, j in zip(futures, jobs, strict=True)}
         pending = as_completed(futures)
         while not pending.is_empty():
-            if stop.is_set():
+            if stop.halted():
                 client.cancel(futures)
                 return
             for fut in pending.next_batch(block=False):
