@@ -150,6 +150,12 @@ def run_evaluation(cfg: EvalConfig) -> dict:
         raise InputError("the measured SV acceleration is constant on the test events; "
                          "accuracy is undefined", file=str(cfg.data_dir))
     out = Path(cfg.out_dir)
+    # Every reused checkpoint is checked before anything is written (bad input: nothing left)
+    reused = {(m, seed): _reused_checkpoint(Path(cfg.checkpoints_dir) / f"{m}_seed{seed}.pt",
+                                            ds, split)
+              for seed in cfg.seeds for m in NET_MODELS if m in cfg.models
+              if cfg.checkpoints_dir
+              and (Path(cfg.checkpoints_dir) / f"{m}_seed{seed}.pt").is_file()}
     (out / "checkpoints").mkdir(parents=True, exist_ok=True)
 
     per_seed: dict[str, list[dict]] = {m: [] for m in cfg.models}
@@ -163,19 +169,9 @@ def run_evaluation(cfg: EvalConfig) -> dict:
     for seed in cfg.seeds:
         for m in [x for x in NET_MODELS if x in cfg.models]:
             ckpt_path = out / "checkpoints" / f"{m}_seed{seed}.pt"
-            reuse = cfg.checkpoints_dir and (Path(cfg.checkpoints_dir) / ckpt_path.name).is_file()
+            reuse = (m, seed) in reused
             if reuse:
-                src = Path(cfg.checkpoints_dir) / ckpt_path.name
-                model, ckpt = load_checkpoint(src)
-                check_compatible(ckpt, ds, str(src))
-                # Another dataset or split could put its training events into our test set.
-                if ckpt["data_hash"] != ds.data_hash or \
-                        ckpt.get("split", {}).get("by") != split.by:
-                    raise InputError(
-                        f"checkpoint was trained on data {ckpt['data_hash']} split by "
-                        f"{ckpt.get('split', {}).get('by')}, not on {ds.data_hash} split by "
-                        f"{split.by}: its training events may be among the test events",
-                        file=str(src), field="data_hash")
+                model, ckpt = reused[(m, seed)]
             else:
                 res = train_model(ds, split, replace(cfg.train, model=m, seed=seed),
                                   progress=cfg.progress)
@@ -237,6 +233,20 @@ def run_evaluation(cfg: EvalConfig) -> dict:
     write_report(out / "index.html", metrics, curves, test_seqs, examples,
                  n_events=cfg.n_example_events)
     return metrics
+
+
+def _reused_checkpoint(src: Path, ds, split):
+    """(model, checkpoint) of a checkpoint to reuse; InputError when it does not fit."""
+    model, ckpt = load_checkpoint(src)
+    check_compatible(ckpt, ds, str(src))
+    # Another dataset or split could put its training events into our test set.
+    if ckpt["data_hash"] != ds.data_hash or ckpt.get("split", {}).get("by") != split.by:
+        raise InputError(
+            f"checkpoint was trained on data {ckpt['data_hash']} split by "
+            f"{ckpt.get('split', {}).get('by')}, not on {ds.data_hash} split by "
+            f"{split.by}: its training events may be among the test events",
+            file=str(src), field="data_hash")
+    return model, ckpt
 
 
 def _baseline_predictions(name, train_seqs, test_seqs, hz, cfg, info, skipped):

@@ -14,10 +14,30 @@ def add_arguments(parser) -> None:
                              "(default: fmus/predictor/resources/)")
 
 
+def check_predictor_resources(folder_arg: str) -> None:
+    """The weights must load (numeric arrays of the right shapes, valid meta.json) before
+    anything is built: a bad folder is exit 2 naming it, and nothing is written."""
+    from pathlib import Path
+
+    from fmus.predictor.predictor_core import LstmPredictor
+    from mil.errors import InputError, printable
+
+    folder = Path(folder_arg)
+    if not folder.is_dir():
+        raise InputError("not a folder", file=str(folder), field="--predictor-resources")
+    try:
+        LstmPredictor.load(folder)
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise InputError(f"unusable predictor weights: {printable(exc, 300)}",
+                         file=str(folder), field="--predictor-resources") from None
+
+
 def run(args) -> int:
     from fmus.build import build_all_results
     from mil.errors import InputError
 
+    if args.predictor_resources:
+        check_predictor_resources(args.predictor_resources)
     try:
         results = build_all_results(args.out, force=args.force,
                                     predictor_resources=args.predictor_resources)

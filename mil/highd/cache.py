@@ -15,6 +15,9 @@ Safety rules:
 - a file that changes while it is being read is not stored (stamps taken before and after);
 - an unreadable or inconsistent entry (truncated, corrupted, foreign) is ignored and
   rewritten, never an error; ``allow_pickle=False``, so an entry cannot run code;
+- the header holds a SHA-256 of the stored arrays (dtype, shape and bytes of each): an
+  entry whose arrays do not match it (edited, bit rot) is rebuilt from the recording with
+  a warning on stderr, so an edit that keeps the stamps cannot change what is read;
 - writes go to a temporary file in the cache folder, then ``os.replace`` (atomic);
 - entries live in ``$MIL_CACHE_DIR/highd`` (default ``~/.cache/mil/highd``), never next to
   the data; after each store, entries whose recording files are gone are removed, then
@@ -22,15 +25,17 @@ Safety rules:
 - recordings with a tracks file under :data:`MIN_TRACKS_BYTES` are not cached (they parse
   in milliseconds), ``MIL_CACHE=0`` or ``read_recording(..., cache=False)`` turns it off.
 
-Known limit: the stamps cannot see a rewrite that keeps a file's size, inode and mtime
-(an in-place edit within the file system's timestamp resolution, or a tool that restores
-mtime). Use ``cache=False`` / ``mil extract --no-cache`` (or delete the folder) then.
+Known limit: the stamps cannot see a rewrite *of the recording* that keeps a file's size,
+inode and mtime (an in-place edit within the file system's timestamp resolution, or a tool
+that restores mtime). Use ``cache=False`` / ``mil extract --no-cache`` (or delete the
+folder) then.
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import os
+import sys
 import tempfile
 import zipfile
 from pathlib import Path
@@ -40,7 +45,7 @@ import pandas as pd
 
 #: Bump whenever the reader's validation or normalisation (the content of a Recording) or
 #: this file layout changes: entries of another version are never used.
-FORMAT_VERSION = "mil-highd-cache-1"
+FORMAT_VERSION = "mil-highd-cache-2"
 #: Smaller tracks files are read directly (parsing them costs less than a cache entry).
 MIN_TRACKS_BYTES = 8_000_000  # ~70,000 rows, ~50 ms of parsing
 _DEFAULT_MAX_GB = 4.0
@@ -101,10 +106,24 @@ def _pack(df: pd.DataFrame, prefix: str, arrays: dict[str, np.ndarray]) -> list[
     return columns
 
 
-def _unpack(npz, prefix: str, columns: list[list[str]], n: int) -> dict[str, object]:
+def _content_sha256(arrays: dict[str, np.ndarray]) -> str:
+    """SHA-256 over every stored array (name, dtype, shape, bytes), in name order."""
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f"{name}|{a.dtype.str}|{a.shape}|".encode())
+        h.update(a.data if a.dtype.kind != "U" else a.tobytes())
+    return h.hexdigest()
+
+
+def _warn(message: str) -> None:
+    print(f"mil: warning: {message}", file=sys.stderr)
+
+
+def _unpack(arrays: dict, prefix: str, columns: list[list[str]], n: int) -> dict[str, object]:
     out: dict[str, object] = {}
     for i, (col, dtype) in enumerate(columns):
-        a = npz[f"{prefix}{i}"]
+        a = arrays[f"{prefix}{i}"]
         if a.shape != (n,):
             raise ValueError(f"column {col}: shape {a.shape}, expected ({n},)")
         if a.dtype.kind in "iufb":
@@ -125,10 +144,15 @@ def load(stamps: dict[str, list]) -> dict | None:
             header = json.loads(bytes(npz[_HEADER]).decode())
             if header.get("format") != FORMAT_VERSION or header.get("stamps") != stamps:
                 return None
+            arrays = {k: npz[k] for k in npz.files if k != _HEADER}
+            if _content_sha256(arrays) != header.get("content_sha256"):
+                _warn(f"parsed-recording cache entry {path} does not match its content hash "
+                      "(edited or corrupted): rebuilding it from the recording")
+                return None
             n_t, n_v = int(header["n_tracks"]), int(header["n_vehicles"])
-            tracks = pd.DataFrame(_unpack(npz, "t", header["tracks_columns"], n_t), copy=False)
-            veh_cols = _unpack(npz, "v", header["vehicles_columns"], n_v)
-            index = _unpack(npz, "i", [header["vehicles_index"]], n_v)
+            tracks = pd.DataFrame(_unpack(arrays, "t", header["tracks_columns"], n_t), copy=False)
+            veh_cols = _unpack(arrays, "v", header["vehicles_columns"], n_v)
+            index = _unpack(arrays, "i", [header["vehicles_index"]], n_v)
     except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile):
         return None
     (index_name, index_values), = index.items()
@@ -173,6 +197,7 @@ def store(rec, stamps: dict[str, list]) -> bool:
         "vehicles_columns": _pack(rec.vehicles, "v", arrays),
         "vehicles_index": _pack(veh_index, "i", arrays)[0],
     }
+    header["content_sha256"] = _content_sha256(arrays)
     tmp = None
     try:
         arrays[_HEADER] = np.frombuffer(json.dumps(header).encode(), dtype=np.uint8)
