@@ -157,6 +157,26 @@ def _check_sizes(df: pd.DataFrame, name: str, ck: Checker) -> None:
         ck.add("width/height", "vehicle size not positive", "length (width) and width (height) > 0 m", line_list(np.flatnonzero(bad)), file=name)
 
 
+#: Physically plausible bounds of the tracks' values (highD: a ~420 m segment, speeds below
+#: ~70 m/s, accelerations of a few m/s^2; the bounds are far wider, they catch garbage such
+#: as 1e308 that would otherwise propagate into every derived quantity).
+_TRACK_RANGES = {
+    "x": (-1e5, 1e5), "y": (-1e4, 1e4), "width": (0.0, 50.0), "height": (0.0, 10.0),
+    "xVelocity": (-100.0, 100.0), "yVelocity": (-50.0, 50.0),
+    "xAcceleration": (-50.0, 50.0), "yAcceleration": (-50.0, 50.0),
+    "precedingXVelocity": (-100.0, 100.0),
+}
+
+
+def _check_ranges(df: pd.DataFrame, name: str, ck: Checker) -> None:
+    for col, (lo, hi) in _TRACK_RANGES.items():
+        x = df[col].to_numpy()
+        bad = (x < lo) | (x > hi)
+        if bad.any():
+            ck.add(col, f"value out of the plausible range (e.g. {x[bad][0]:g})",
+                   f"[{lo:g}, {hi:g}]", line_list(np.flatnonzero(bad)), file=name)
+
+
 def _validate_tracks_meta(df: pd.DataFrame | None, path: Path,
                           ck: Checker) -> pd.DataFrame | None:
     if df is None:
@@ -210,6 +230,7 @@ def _validate_tracks(df: pd.DataFrame | None, path: Path,
         ck.add("frame", f"frame gap within a track (vehicle {int(ids[first + 1])} jumps "
                                 f"from frame {int(frame[first])} to {int(frame[first + 1])})", "consecutive frames per vehicle", line_list(np.sort(rows[1:][gap])), file=name)
     _check_sizes(df, name, ck)
+    _check_ranges(df, name, ck)
     # Neighbours must be vehicles present in the same frame (highD semantics).
     frames_raw = df["frame"].to_numpy()
     present = _presence_test(ids, frame, contiguous=not (dup.any() or gap.any()))

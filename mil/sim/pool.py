@@ -182,26 +182,33 @@ def _die_with_parent(main_pid: int) -> None:
     threading.Thread(target=watch, name="mil-parent-watchdog", daemon=True).start()
 
 
-def _worker_init(main_pid: int | None = None, started=None) -> None:
+def _worker_init(main_pid: int | None = None, started=None, tmp_dir: str | None = None) -> None:
     """Worker initializer: Ctrl-C is the parent's to handle (it stops the workers); the
-    worker dies with ``mil`` and removes its temporary folders."""
+    worker dies with ``mil`` and removes its temporary folders, which live in the run's
+    temporary folder ``tmp_dir`` (removed by the parent's reaper whatever happens)."""
     import signal
+    import tempfile
 
     global _STARTED
     os.setpgrp()  # the terminal's Ctrl-C goes to the foreground group, not to us
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if tmp_dir is not None:
+        tempfile.tempdir = tmp_dir
     if main_pid is not None:
         _die_with_parent(main_pid)
     _STARTED = started
     import mil.sim.worker_env  # noqa: F401 - for spawn; forkserver workers have it preloaded
 
 
-def _run_tracked(job: Job, slot: int) -> dict | None:
+def _run_tracked(slot: int, job_bytes: bytes) -> dict | None:
     """run_job, marking the job as started first: after a crash the parent knows which
-    jobs were running (the suspects) and which never started (innocent)."""
+    jobs were running (the suspects) and which never started (innocent). The job arrives
+    pickled, so a job that crashes the worker as it is unpickled counts as started."""
+    import pickle
+
     if _STARTED is not None:
         _STARTED[slot] = 1
-    return run_job(job)
+    return run_job(pickle.loads(job_bytes))
 
 
 #: What the forkserver imports once, before it forks workers: each worker then starts
@@ -225,8 +232,63 @@ def _context():
     return ctx
 
 
+#: The reaper: a tiny process that outlives a killed ``mil``. It blocks on a pipe from the
+#: parent; at EOF it removes the run's temporary folder, and, unless the parent said "D"
+#: (done) first, i.e. the parent died, also multiprocessing's folder of the parent (its
+#: forkserver socket), retrying while workers that are dying may still write there.
+_REAPER = """
+import shutil, sys, time
+paths = sys.argv[1:]
+done = sys.stdin.buffer.read(1) == b"D"
+for _ in range(1 if done else 12):
+    for p in paths[:1] if done else paths:
+        shutil.rmtree(p, ignore_errors=True)
+    if not done:
+        time.sleep(0.25)
+"""
+
+
+class _RunTemp:
+    """The run's temporary folder (workers extract their FMUs inside), removed at the end
+    by the parent, or by the reaper when the parent is killed (SIGKILL leaves nothing)."""
+
+    def __enter__(self) -> str:
+        import shutil
+        import subprocess
+        import sys
+        import tempfile
+        from multiprocessing import util
+
+        self.path = tempfile.mkdtemp(prefix="mil-run-")
+        self._rmtree = shutil.rmtree
+        try:
+            self.reaper = subprocess.Popen(
+                [sys.executable, "-I", "-S", "-c", _REAPER, self.path, util.get_temp_dir()],
+                stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                start_new_session=True, close_fds=True)
+        except OSError:
+            self.reaper = None  # the parent still cleans up on a normal exit
+        return self.path
+
+    def __exit__(self, *exc) -> None:
+        self._rmtree(self.path, ignore_errors=True)
+        if self.reaper is not None:
+            try:
+                self.reaper.stdin.write(b"D")
+                self.reaper.stdin.close()
+            except OSError:
+                pass
+            self.reaper.wait(timeout=10)
+
+
 def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],
               stop: _StopFlag) -> None:
+    with _RunTemp() as tmp_dir:
+        _run_pool_in(jobs, workers, done, stop, tmp_dir)
+
+
+def _run_pool_in(jobs: list[Job], workers: int, done: Callable[[dict], None],
+                 stop: _StopFlag, tmp_dir: str) -> None:
     """Local process pool; a crashed worker costs only the job it was running.
 
     A worker that dies (segfault, os._exit, OOM kill) breaks the whole pool and fails every
@@ -245,7 +307,7 @@ def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],
         for job in batch:
             started[slot[job.index]] = 0
         left, halted = _run_batch(ctx, batch, 1 if isolate else min(workers, len(batch)),
-                                  done, stop, slot, started)
+                                  done, stop, slot, (os.getpid(), started, tmp_dir))
         if halted:
             return
         if isolate:
@@ -267,14 +329,17 @@ def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],
 
 
 def _run_batch(ctx, batch: list[Job], n_workers: int, done: Callable[[dict], None],
-               stop: _StopFlag, slot: dict[int, int], started) -> tuple[list[Job], bool]:
+               stop: _StopFlag, slot: dict[int, int], initargs: tuple,
+               ) -> tuple[list[Job], bool]:
     """Run ``batch`` in one pool; returns (jobs without a result, halted?)."""
+    import pickle
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
     pool = ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx,
-                               initializer=_worker_init, initargs=(os.getpid(), started))
-    futures = [(pool.submit(_run_tracked, job, slot[job.index]), job) for job in batch]
+                               initializer=_worker_init, initargs=initargs)
+    futures = [(pool.submit(_run_tracked, slot[job.index], pickle.dumps(job)), job)
+               for job in batch]
     job_of = {fut: job for fut, job in futures}
     reported: set[int] = set()
     broken = False
