@@ -226,15 +226,17 @@ def _trajectory_file(yaml_path: Path, relative: str, ck: Checker,
 
 def _read_trajectory(path: Path, ck: Checker) -> pd.DataFrame | None:
     """The trajectory CSV as read (regular file, size limit); its content is checked by
-    :func:`check_trajectory`."""
+    :func:`check_trajectory`. A file that cannot be read is a problem of the scenario's
+    ``trajectory`` field (the scenario file named, the CSV in the message)."""
     tck = Checker(path)
     df = read_csv(path, "trajectory", tck,
                   expected="a CSV with a header row " + ", ".join(TRAJECTORY_COLUMNS))
-    if tck.problems and any(p.message == "file not found" for p in tck.problems):
-        ck.add("trajectory", f"file {shorten(str(path), 200)} does not exist",
-               "a CSV next to the YAML file (path relative to it)")
-        return None
-    ck.extend(tck.problems)
+    for p in tck.problems:
+        if p.message == "file not found":
+            ck.add("trajectory", f"file {shorten(str(path), 200)} does not exist",
+                   "a CSV next to the YAML file (path relative to it)")
+        else:
+            ck.add("trajectory", f"{shorten(str(path), 200)}: {p.message}", p.expected)
     return df
 
 
