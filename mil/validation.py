@@ -168,7 +168,7 @@ class Checker:
 
     def string(self, parent: dict, key: str, where: str, *, pattern: re.Pattern | None = None,
                expected: str = "a non-empty string", required: bool = True,
-               max_len: int = 200) -> str | None:
+               max_len: int = 250) -> str | None:
         if key not in parent:
             if required:
                 self.add(where, "is missing", expected)

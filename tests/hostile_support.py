@@ -81,7 +81,7 @@ def results(out: Path) -> dict:
 def junit_well_formed(path: Path) -> None:
     from lxml import etree
 
-    etree.parse(str(path))  # raises on a document that is not well-formed
+    etree.fromstring(path.read_bytes())  # raises on a document that is not well-formed
 
 
 # --- hostile files --------------------------------------------------------------------------

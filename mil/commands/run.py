@@ -63,6 +63,8 @@ def run(args) -> int:
         progress=not args.no_progress,
         command=["mil", *sys.argv[1:]] if sys.argv and "mil" in sys.argv[0] else ["mil", "run"],
     )
+    for err in summary.input_errors:  # --keep-going: the files that did not run
+        print(f"mil run: input error: {err['message']}", file=sys.stderr)
     print(summary.text())
     print(f"report: {printable(summary.index_html)}")
     return summary.exit_code

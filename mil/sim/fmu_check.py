@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 import platform
 import zipfile
+import zlib
 from collections.abc import Mapping
 from pathlib import Path, PurePosixPath
 from xml.etree import ElementTree as ET
@@ -122,7 +123,8 @@ def check_fmu(path: Path, ck: Checker) -> None:
                 return
             try:
                 broken = z.testzip()
-            except (zipfile.BadZipFile, OSError, ValueError, NotImplementedError) as exc:
+            except (zipfile.BadZipFile, OSError, ValueError, NotImplementedError, EOFError,
+                    zlib.error) as exc:
                 broken = f"({printable(exc, 80)})"
             if broken:
                 ck.add("--fmus", f"is a corrupt zip archive (member {shorten(broken)})",

@@ -26,7 +26,8 @@ class RunSummary:
         c = {s: sum(r["status"] == s for r in self.results) for s in (PASS, FAIL, ERROR)}
         rate = f"{100 * c[PASS] / n:.1f} %" if n else "–"
         head = "interrupted: " if self.interrupted else ""
-        extra = f", {len(self.input_errors)} bad input files" if self.input_errors else ""
+        n_bad = len({e["file"] for e in self.input_errors})
+        extra = f", {n_bad} bad input file{'s' if n_bad != 1 else ''}" if n_bad else ""
         lines = [f"{head}{n} runs: {c[PASS]} passed, {c[FAIL]} failed, {c[ERROR]} errors "
                  f"(pass rate {rate}){extra}"]
         systems = sorted({r["system"] for r in self.results})
