@@ -10,7 +10,7 @@ import argparse
 import importlib
 import sys
 
-from mil.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, MilError
+from mil.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, MilError, printable
 
 COMMANDS = ("synth", "extract", "build", "run", "train", "evaluate")
 
@@ -40,10 +40,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"mil {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+    except OSError as exc:  # a file missing or unreadable, a disk full, a folder read-only
         if args.debug:
             raise
-        print(f"mil {args.command}: error: {exc}", file=sys.stderr)
+        print(f"mil {args.command}: error: {printable(exc, 600)}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
 
