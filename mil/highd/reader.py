@@ -187,8 +187,10 @@ def _read_validated(folder: Path, rid: int, files: dict[str, Path]) -> Recording
         lane = tracks["laneId"].to_numpy()
         bad = (lane < 1) | (lane > n_lane_ids)
         if bad.any():
-            ck.add("laneId", "outside the lane markings", f"1..{n_lane_ids} (areas between the recordingMeta lane "
-                                    "markings, outer areas and median included)", line_list(np.sort(tracks.index.to_numpy()[bad])), file=str(files["tracks"]))
+            ck.add("laneId", "outside the lane markings",
+                   f"1..{n_lane_ids} (areas between the recordingMeta lane "
+                   "markings, outer areas and median included)",
+                   line_list(np.sort(tracks.index.to_numpy()[bad])), file=str(files["tracks"]))
     if ck.problems:
         raise ValidationError(ck.problems)
     return _normalise(rid, folder, files, tracks, vehicles, rec_meta)

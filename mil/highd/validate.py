@@ -76,13 +76,17 @@ def _coerce_numeric(df: pd.DataFrame, columns: Iterable[str], int_columns: froze
             bad = num.isna().to_numpy() & s.notna().to_numpy()
             if bad.any():
                 sample = s[bad].iloc[0]
-                ck.add(col, f"not a number (e.g. {shorten(sample)})", "integer" if col in int_columns else "a number", line_list(np.flatnonzero(bad)), file=name)
+                ck.add(col, f"not a number (e.g. {shorten(sample)})",
+                       "integer" if col in int_columns else "a number",
+                       line_list(np.flatnonzero(bad)), file=name)
                 ok = False
             s = num
         values = s.to_numpy(dtype=float)
         nan = ~np.isfinite(values)
         if nan.any():
-            ck.add(col, "missing value (NaN/empty/inf)", "a value in every row (highD uses 0 as 'none')", line_list(np.flatnonzero(nan)), file=name)
+            ck.add(col, "missing value (NaN/empty/inf)",
+                   "a value in every row (highD uses 0 as 'none')", line_list(np.flatnonzero(nan)),
+                   file=name)
             ok = False
         frac = np.zeros(len(values), dtype=bool)
         if col in int_columns:
@@ -132,14 +136,16 @@ def _validate_recording_meta(df: pd.DataFrame | None, path: Path, rid: int,
         return None
     row = df.iloc[0]
     if int(row["id"]) != rid:
-        ck.add("id", f"recording id {int(row['id'])} in a file named "
-                                f"for recording {rid}", str(rid), file=name)
+        ck.add("id", f"recording id {int(row['id'])} in a file named for recording {rid}",
+               str(rid), file=name)
     if not float(row["frameRate"]) > 0:
-        ck.add("frameRate", f"{row['frameRate']} is not positive", "frames per second > 0 (highD: 25)", file=name)
+        ck.add("frameRate", f"{row['frameRate']} is not positive",
+               "frames per second > 0 (highD: 25)", file=name)
     upper = parse_lane_markings(row["upperLaneMarkings"], name, "upperLaneMarkings", ck)
     lower = parse_lane_markings(row["lowerLaneMarkings"], name, "lowerLaneMarkings", ck)
     if upper and lower and upper[-1] >= lower[0]:
-        ck.add("upperLaneMarkings/lowerLaneMarkings", "upper lane markings overlap the lower ones", "every upper marking above (smaller y than) the lower ones", file=name)
+        ck.add("upperLaneMarkings/lowerLaneMarkings", "upper lane markings overlap the lower ones",
+               "every upper marking above (smaller y than) the lower ones", file=name)
     if len(ck.problems) > n_before:
         return None
     meta = {RECORDING_META_FIELDS[c]: row[c] for c in RECORDING_META_COLUMNS}
@@ -154,7 +160,9 @@ def _check_sizes(df: pd.DataFrame, name: str, ck: Checker) -> None:
     """Vehicle sizes (both files carry them) must be positive."""
     bad = (df["width"].to_numpy() <= 0) | (df["height"].to_numpy() <= 0)
     if bad.any():
-        ck.add("width/height", "vehicle size not positive", "length (width) and width (height) > 0 m", line_list(np.flatnonzero(bad)), file=name)
+        ck.add("width/height", "vehicle size not positive",
+               "length (width) and width (height) > 0 m", line_list(np.flatnonzero(bad)),
+               file=name)
 
 
 #: Physically plausible bounds of the tracks' values (highD: a ~420 m segment, speeds below
@@ -190,14 +198,18 @@ def _validate_tracks_meta(df: pd.DataFrame | None, path: Path,
         return None
     bad = ~df["class"].isin(VEHICLE_CLASSES).to_numpy()
     if bad.any():
-        ck.add("class", f"unknown class {shorten(df['class'][bad].iloc[0])}", " or ".join(VEHICLE_CLASSES), line_list(np.flatnonzero(bad)), file=name)
+        ck.add("class", f"unknown class {shorten(df['class'][bad].iloc[0])}",
+               " or ".join(VEHICLE_CLASSES), line_list(np.flatnonzero(bad)), file=name)
     direction = df["drivingDirection"].to_numpy()
     bad = (direction != 1) & (direction != 2)
     if bad.any():
-        ck.add("drivingDirection", "not a driving direction", "1 (upper lanes, towards -x) or 2 (lower lanes, towards +x)", line_list(np.flatnonzero(bad)), file=name)
+        ck.add("drivingDirection", "not a driving direction",
+               "1 (upper lanes, towards -x) or 2 (lower lanes, towards +x)",
+               line_list(np.flatnonzero(bad)), file=name)
     dup = df["id"].duplicated(keep="first").to_numpy()
     if dup.any():
-        ck.add("id", "duplicate vehicle id", "one row per vehicle", line_list(np.flatnonzero(dup)), file=name)
+        ck.add("id", "duplicate vehicle id", "one row per vehicle", line_list(np.flatnonzero(dup)),
+               file=name)
     _check_sizes(df, name, ck)
     return df
 
@@ -223,12 +235,15 @@ def _validate_tracks(df: pd.DataFrame | None, path: Path,
     dframe = np.diff(frame)
     dup = same & (dframe == 0)
     if dup.any():
-        ck.add("id/frame", "duplicate (id, frame)", "one row per vehicle per frame", line_list(np.sort(rows[1:][dup])), file=name)
+        ck.add("id/frame", "duplicate (id, frame)", "one row per vehicle per frame",
+               line_list(np.sort(rows[1:][dup])), file=name)
     gap = same & (dframe > 1)
     if gap.any():
         first = np.flatnonzero(gap)[0]
-        ck.add("frame", f"frame gap within a track (vehicle {int(ids[first + 1])} jumps "
-                                f"from frame {int(frame[first])} to {int(frame[first + 1])})", "consecutive frames per vehicle", line_list(np.sort(rows[1:][gap])), file=name)
+        ck.add("frame",
+               f"frame gap within a track (vehicle {int(ids[first + 1])} jumps "
+               f"from frame {int(frame[first])} to {int(frame[first + 1])})",
+               "consecutive frames per vehicle", line_list(np.sort(rows[1:][gap])), file=name)
     _check_sizes(df, name, ck)
     _check_ranges(df, name, ck)
     # Neighbours must be vehicles present in the same frame (highD semantics).
@@ -242,11 +257,14 @@ def _validate_tracks(df: pd.DataFrame | None, path: Path,
         missing = ~present(nid[has], frames_raw[has])
         if missing.any():
             idx = np.flatnonzero(has)[missing]
-            ck.add(col, f"unknown vehicle id {int(nid[idx[0]])} (not present in "
-                                    f"frame {int(frames_raw[idx[0]])})", "0 (none) or the id of a vehicle in the same frame", line_list(idx), file=name)
+            ck.add(col,
+                   f"unknown vehicle id {int(nid[idx[0]])} (not present in "
+                   f"frame {int(frames_raw[idx[0]])})",
+                   "0 (none) or the id of a vehicle in the same frame", line_list(idx), file=name)
     negative = [c for c in ("dhw", "thw", "ttc") if (df[c].to_numpy() < 0).any()]
     for c in negative:
-        ck.add(c, "negative value", ">= 0 (0 = none / not defined)", line_list(np.flatnonzero(df[c].to_numpy() < 0)), file=name)
+        ck.add(c, "negative value", ">= 0 (0 = none / not defined)",
+               line_list(np.flatnonzero(df[c].to_numpy() < 0)), file=name)
     # Parsed: later checks (tracksMeta consistency) still run on it and add their problems.
     if order is not None:
         df = df.iloc[order]  # the index keeps the file rows, for line numbers below
@@ -301,11 +319,13 @@ def _cross_check(tracks: pd.DataFrame, vehicles: pd.DataFrame, files: dict[str, 
     unknown = ~np.isin(track_ids, meta_ids)
     if unknown.any():
         rows = np.sort(file_rows[starts[unknown]])
-        ck.add("id", f"vehicle {int(track_ids[unknown][0])} not in tracksMeta", f"every vehicle listed in {Path(name_m).name}", line_list(rows), file=name_t)
+        ck.add("id", f"vehicle {int(track_ids[unknown][0])} not in tracksMeta",
+               f"every vehicle listed in {Path(name_m).name}", line_list(rows), file=name_t)
     absent = ~np.isin(meta_ids, track_ids)
     if absent.any():
-        ck.add("id", f"vehicle {int(meta_ids[absent][0])} has no "
-                                "track rows", "only vehicles that appear in the tracks file", line_list(np.flatnonzero(absent)), file=name_m)
+        ck.add("id", f"vehicle {int(meta_ids[absent][0])} has no track rows",
+               "only vehicles that appear in the tracks file", line_list(np.flatnonzero(absent)),
+               file=name_m)
     # Forward motion has the sign of the driving direction (1: towards -x, 2: towards +x);
     # 1 m/s of tolerance for tracking noise near standstill.
     lut = np.zeros(int(max(ids.max(), meta_ids.max())) + 1, dtype=np.int64)
@@ -315,9 +335,11 @@ def _cross_check(tracks: pd.DataFrame, vehicles: pd.DataFrame, files: dict[str, 
     wrong = ((direction == 1) & (vx > 1.0)) | ((direction == 2) & (vx < -1.0))
     if wrong.any():
         i = np.flatnonzero(wrong)[0]
-        ck.add("xVelocity", f"sign contradicts drivingDirection {int(direction[i])} of "
-                                f"vehicle {int(ids[i])} in {Path(name_m).name}", "xVelocity < 0 for direction 1 (upper lanes, towards -x), "
-                                "> 0 for direction 2", line_list(np.sort(file_rows[wrong])), file=name_t)
+        ck.add("xVelocity",
+               f"sign contradicts drivingDirection {int(direction[i])} of "
+               f"vehicle {int(ids[i])} in {Path(name_m).name}",
+               "xVelocity < 0 for direction 1 (upper lanes, towards -x), > 0 for direction 2",
+               line_list(np.sort(file_rows[wrong])), file=name_t)
     pos = np.searchsorted(track_ids, meta_ids)
     pos = np.clip(pos, 0, len(track_ids) - 1)
     known = track_ids[pos] == meta_ids
@@ -326,7 +348,10 @@ def _cross_check(tracks: pd.DataFrame, vehicles: pd.DataFrame, files: dict[str, 
         bad = known & (stated != actual[pos])
         if bad.any():
             i = np.flatnonzero(bad)[0]
-            ck.add(col, f"inconsistent with the tracks (vehicle {int(meta_ids[i])}: "
-                                    f"{int(stated[i])}, tracks give {int(actual[pos][i])})", f"the value computed from {Path(name_t).name}", line_list(np.flatnonzero(bad)), file=name_m)
+            ck.add(col,
+                   f"inconsistent with the tracks (vehicle {int(meta_ids[i])}: "
+                   f"{int(stated[i])}, tracks give {int(actual[pos][i])})",
+                   f"the value computed from {Path(name_t).name}", line_list(np.flatnonzero(bad)),
+                   file=name_m)
 
 
