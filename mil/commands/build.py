@@ -24,7 +24,8 @@ def check_predictor_resources(folder_arg: str) -> None:
 
     folder = Path(folder_arg)
     if not folder.is_dir():
-        raise InputError("not a folder", file=str(folder), field="--predictor-resources")
+        raise InputError("not a folder (expected one with weights.npz + meta.json)",
+                         file=str(folder), field="--predictor-resources")
     try:
         LstmPredictor.load(folder)
     except (OSError, ValueError, KeyError, TypeError) as exc:
