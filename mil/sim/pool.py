@@ -271,6 +271,8 @@ class _RunTemp:
         return self.path
 
     def __exit__(self, *exc) -> None:
+        import subprocess
+
         self._rmtree(self.path, ignore_errors=True)
         if self.reaper is not None:
             try:
@@ -278,7 +280,10 @@ class _RunTemp:
                 self.reaper.stdin.close()
             except OSError:
                 pass
-            self.reaper.wait(timeout=10)
+            try:
+                self.reaper.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.reaper.kill()
 
 
 def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],

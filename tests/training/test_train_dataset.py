@@ -66,7 +66,7 @@ def test_nan_feature_names_file_column_and_line(toy_dir, tmp_path):
     with pytest.raises(ValidationError) as exc:
         load_dataset(tmp_path)
     msg = str(exc.value)
-    assert "features.csv: d_m" in msg and "lines 7" in msg and "NaN" in msg
+    assert "features.csv: d_m" in msg and "line 7" in msg and "NaN" in msg
 
 
 def test_missing_column_and_empty_and_unknown_event(toy_dir, tmp_path):

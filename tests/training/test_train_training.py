@@ -160,5 +160,5 @@ def test_cli_nan_features_is_a_clear_error(toy_dir, tmp_path, capsys):
     (tmp_path / "events.csv").write_bytes((toy_dir / "events.csv").read_bytes())
     assert main(["train", "--data", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
-    assert "features.csv: v_sv_mps (lines 5)" in err and "Traceback" not in err
+    assert "features.csv: v_sv_mps (line 5)" in err and "Traceback" not in err
     assert not (tmp_path / "o").exists()  # nothing written
