@@ -95,7 +95,15 @@ def _check_document(doc: Any, ck: Checker) -> dict[str, Any]:
                                   expected="a system name such as mpc, lstm, lstm_mpc, human")
     out["trajectory"] = ck.string(doc, "trajectory", "trajectory",
                                   expected="a CSV path relative to the YAML file")
+    _check_source(doc, ck, out)
+    _check_cutin(doc, ck, out)
+    _check_sv(doc, ck, out)
+    _check_vehicles(doc, ck, out)
+    _check_criteria(doc, ck, out)
+    return out
 
+
+def _check_source(doc: dict, ck: Checker, out: dict[str, Any]) -> None:
     src = ck.mapping(doc, "source", "source")
     if src is not None:
         s: dict[str, Any] = {}
@@ -122,6 +130,8 @@ def _check_document(doc: Any, ck: Checker) -> dict[str, Any]:
                    f"a time in [0, duration_s = {out['duration_s']:g}] s")
         out["source"] = s
 
+
+def _check_cutin(doc: dict, ck: Checker, out: dict[str, Any]) -> None:
     cut = doc.get("cutin")
     if cut is not None:
         if not isinstance(cut, dict):
@@ -134,6 +144,8 @@ def _check_document(doc: Any, ck: Checker) -> dict[str, Any]:
                 if v is not None:
                     out["cutin"][str(key)] = v
 
+
+def _check_sv(doc: dict, ck: Checker, out: dict[str, Any]) -> None:
     sv = ck.mapping(doc, "sv", "sv")
     if sv is not None:
         out["sv"] = {
@@ -151,6 +163,8 @@ def _check_document(doc: Any, ck: Checker) -> dict[str, Any]:
                 ck.add(f"sv.{printable(key, 80)}", "is not a field of sv",
                        "x0_m, v0_mps, a0_mps2, length_m, v_set_mps")
 
+
+def _check_vehicles(doc: dict, ck: Checker, out: dict[str, Any]) -> None:
     veh = ck.mapping(doc, "vehicles", "vehicles")
     if veh is not None:
         for key in veh:
@@ -171,6 +185,8 @@ def _check_document(doc: Any, ck: Checker) -> dict[str, Any]:
                                       lo_open=True, unit=" m"),
             }
 
+
+def _check_criteria(doc: dict, ck: Checker, out: dict[str, Any]) -> None:
     crit = ck.mapping(doc, "criteria", "criteria")
     if crit is not None:
         if not crit:
@@ -206,7 +222,6 @@ def _check_document(doc: Any, ck: Checker) -> dict[str, Any]:
                 if v is not None:
                     values[key] = v
             out["criteria"][name] = values
-    return out
 
 
 def _trajectory_file(yaml_path: Path, relative: str, ck: Checker,
