@@ -187,7 +187,7 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
 
     if not isinstance(doc, dict):
         ck.add("", f"expected a mapping at the top level, got {type(doc).__name__}",
-            f"schema: {SCHEMA}, name, fmus, connections, inputs")
+               f"schema: {SCHEMA}, name, fmus, connections, inputs")
         return None, ck.problems
     known = {"schema", "name", "description", "fmus", "connections", "inputs", "signals",
              "order"}
@@ -205,6 +205,25 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
         ck.add("description", "must be a string")
         description = ""
 
+    fmus = _parse_fmus(doc, ck)
+    connections = _parse_connections(doc, ck)
+    inputs = _parse_inputs(doc, ck)
+    signals, raw_signals = _parse_signals(doc, ck)
+
+    order = doc.get("order")
+    if order is not None:
+        if not isinstance(order, list) or sorted(map(str, order)) != sorted(fmus):
+            ck.add("order", f"must list every FMU instance exactly once, got {shorten(order)}",
+                   f"a permutation of {sorted(fmus)}")
+            order = None
+        else:
+            order = [str(x) for x in order]
+    _check_references(ck, fmus, connections, inputs, signals, raw_signals)
+    system = System(name, path, description, fmus, connections, inputs, signals, order)
+    return system, ck.problems
+
+
+def _parse_fmus(doc: dict, ck: Checker) -> dict[str, FmuSpec]:
     fmus: dict[str, FmuSpec] = {}
     raw_fmus = doc.get("fmus")
     if not isinstance(raw_fmus, dict) or not raw_fmus:
@@ -236,7 +255,7 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
                 extra = set(val) - {"value", "default"}
                 if "value" not in val or extra:
                     ck.add(f"{fld}.parameters.{var}", "invalid parameter mapping",
-                        "a value, or {value: scenario.<key>, default: constant}")
+                           "a value, or {value: scenario.<key>, default: constant}")
                     continue
                 val, default = val["value"], val.get("default")
             v = _parse_value(val, f"{fld}.parameters.{var}", ck, allow_series=False,
@@ -244,7 +263,10 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
             if v is not None:
                 params[str(var)] = v
         fmus[inst] = FmuSpec(inst, fmu, params)
+    return fmus
 
+
+def _parse_connections(doc: dict, ck: Checker) -> list[Connection]:
     connections: list[Connection] = []
     raw_conn = doc.get("connections") or []
     if not isinstance(raw_conn, list):
@@ -263,7 +285,10 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
                     ck.add(f"{fld}.to", f"invalid destination {shorten(dst)}", "fmu.variable")
                     continue
                 connections.append(Connection(ref[0], ref[1], dref[0], dref[1], sub))
+    return connections
 
+
+def _parse_inputs(doc: dict, ck: Checker) -> list[InputBinding]:
     inputs: list[InputBinding] = []
     raw_inputs = doc.get("inputs") or []
     if not isinstance(raw_inputs, list):
@@ -278,7 +303,7 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
                 continue
             if isinstance(item, dict) and "from" in item and not v.is_ref:
                 ck.add(f"{fld}.from", f"invalid source {shorten(src)}",
-                    "scenario.<column> or scenario.<key>.<key> (use value: for constants)")
+                       "scenario.<column> or scenario.<key>.<key> (use value: for constants)")
                 continue
             for dst in dsts:
                 dref = _split_ref(dst)
@@ -286,7 +311,10 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
                     ck.add(f"{fld}.to", f"invalid destination {shorten(dst)}", "fmu.variable")
                     continue
                 inputs.append(InputBinding(v, dref[0], dref[1], sub))
+    return inputs
 
+
+def _parse_signals(doc: dict, ck: Checker) -> tuple[dict[str, str], dict]:
     signals = dict(DEFAULT_SIGNALS)
     raw_signals = doc.get("signals") or {}
     if not isinstance(raw_signals, dict):
@@ -297,22 +325,18 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
             ck.add(f"signals.{key}", f"invalid source {shorten(src)}", "fmu.var or scenario.column")
             continue
         signals[str(key)] = src
+    return signals, raw_signals
 
-    order = doc.get("order")
-    if order is not None:
-        if not isinstance(order, list) or sorted(map(str, order)) != sorted(fmus):
-            ck.add("order", f"must list every FMU instance exactly once, got {shorten(order)}",
-                f"a permutation of {sorted(fmus)}")
-            order = None
-        else:
-            order = [str(x) for x in order]
 
-    # References to instances that do not exist (independent of the model descriptions).
+def _check_references(ck: Checker, fmus: dict[str, FmuSpec], connections: list[Connection],
+                      inputs: list[InputBinding], signals: dict[str, str],
+                      raw_signals: dict) -> None:
+    """References to instances that do not exist (independent of the model descriptions)."""
     for c in connections:
         for inst, side in ((c.src_fmu, "from"), (c.dst_fmu, "to")):
             if inst not in fmus:
                 ck.add(f"{c.field}.{side}", f"unknown FMU instance {shorten(inst)}",
-                    f"one of {sorted(fmus)}")
+                       f"one of {sorted(fmus)}")
     for b in inputs:
         if b.dst_fmu not in fmus:
             ck.add(f"{b.field}.to", f"unknown FMU instance {shorten(b.dst_fmu)}", f"one of {sorted(fmus)}")
@@ -323,8 +347,6 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
                 del signals[key]  # a default that does not apply to this system
             else:
                 ck.add(f"signals.{key}", f"unknown FMU instance {shorten(inst)}", f"one of {sorted(fmus)}")
-    system = System(name, path, description, fmus, connections, inputs, signals, order)
-    return system, ck.problems
 
 
 def _split_ref(text: object) -> tuple[str, str] | None:
@@ -347,7 +369,7 @@ def _expand(item: object, fld: str, ck, value_key: str | None):
     has_value = value_key is not None and value_key in item
     if has_from == has_value:
         ck.add(fld, "needs exactly one source",
-            "from: fmu.var" if value_key is None else "from: scenario.X or value: literal")
+               "from: fmu.var" if value_key is None else "from: scenario.X or value: literal")
         return
     src = item["from"] if has_from else item[value_key]
     to = item.get("to")

@@ -75,7 +75,7 @@ def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list
     for inst, spec in system.fmus.items():
         if spec.fmu not in interfaces:
             ck.add(f"fmus.{inst}.fmu", f"no built FMU named {shorten(spec.fmu)}",
-                f"one of {sorted(interfaces)}")
+                   f"one of {sorted(interfaces)}")
         else:
             iface[inst] = interfaces[spec.fmu]
 
@@ -97,7 +97,7 @@ def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list
                 continue
             if v.causality not in ("parameter", "input"):
                 ck.add(fld, f"{inst}.{pname} has causality {shorten(v.causality)} and cannot be set",
-                    "a parameter (or an input held constant)")
+                       "a parameter (or an input held constant)")
             elif v.variability == "constant":
                 ck.add(fld, f"{inst}.{pname} is a constant")
             if not value.is_ref:
@@ -119,16 +119,16 @@ def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list
         dst = var(c.dst_fmu, c.dst_var, f"{c.field}.to")
         if src is not None and src.causality != "output":
             ck.add(f"{c.field}.from", f"{c.src_fmu}.{c.src_var} is not an output "
-                f"(causality {shorten(src.causality)})", "an output")
+                   f"(causality {shorten(src.causality)})", "an output")
         if dst is not None:
             if dst.causality != "input":
                 ck.add(f"{c.field}.to", f"{c.dst_fmu}.{c.dst_var} is not an input "
-                    f"(causality {shorten(dst.causality)})", "an input")
+                       f"(causality {shorten(dst.causality)})", "an input")
             else:
                 feed(c.dst_fmu, c.dst_var, f"{c.field}.to")
         if src is not None and dst is not None and src.type not in _CONVERTIBLE.get(dst.type, ()):
             ck.add(c.field, f"type mismatch: {c.src_fmu}.{c.src_var} is {src.type}, "
-                f"{c.dst_fmu}.{c.dst_var} is {dst.type}", f"a {dst.type} output")
+                   f"{c.dst_fmu}.{c.dst_var} is {dst.type}", f"a {dst.type} output")
 
     for b in system.inputs:
         dst = var(b.dst_fmu, b.dst_var, f"{b.field}.to")
@@ -136,7 +136,7 @@ def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list
             continue
         if dst.causality != "input":
             ck.add(f"{b.field}.to", f"{b.dst_fmu}.{b.dst_var} is not an input "
-                f"(causality {shorten(dst.causality)})", "an input")
+                   f"(causality {shorten(dst.causality)})", "an input")
             continue
         feed(b.dst_fmu, b.dst_var, f"{b.field}.to")
         if not b.value.is_ref:
@@ -157,8 +157,8 @@ def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list
             shown = ", ".join(f"{inst}.{n}" for n in loose[:6])
             more = f" and {len(loose) - 6} more" if len(loose) > 6 else ""
             ck.add(f"fmus.{inst}", f"input{'s' if len(loose) > 1 else ''} {shown}{more} "
-                f"{'are' if len(loose) > 1 else 'is'} not connected",
-                "a connection, an inputs entry or a constant under parameters")
+                   f"{'are' if len(loose) > 1 else 'is'} not connected",
+                   "a connection, an inputs entry or a constant under parameters")
 
     for key, src in system.signals.items():
         inst, name = src.split(".", 1)
