@@ -95,7 +95,6 @@ NEIGHBOUR_FIELDS: tuple[str, ...] = tuple(TRACK_FIELDS[c] for c in NEIGHBOUR_COL
 
 _FILE_RE = re.compile(r"^(\d+)_(tracks|tracksMeta|recordingMeta)\.csv$")
 _KINDS = ("tracks", "tracksMeta", "recordingMeta")
-_MAX_LISTED_ROWS = 8
 
 
 def recording_files(folder: str | Path, recording_id: int) -> dict[str, Path]:
