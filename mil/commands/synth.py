@@ -7,7 +7,19 @@ HELP = "write synthetic highD-format recordings (+ injected_cutins.csv ground tr
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    parser.add_argument("--out", metavar="DIR", help="output folder (required unless --stats)")
+    parser.add_argument("--stats", metavar="DIR", default=None,
+                        help="print the tracksMeta statistics of the recordings in DIR beside "
+                             "real highD's (writes nothing)")
+    parser.add_argument("--profile", default="classic", metavar="classic|highd",
+                        help="classic: the options as given (default); highd: calibrated to "
+                             "real highD (traffic state, flow, trucks, speed limit drawn per "
+                             "recording; docs/highd.md)")
+    parser.add_argument("--traffic", default=None,
+                        metavar="free|dense|congested|stop_and_go",
+                        help="force one traffic state (default: the profile's; classic: free)")
+    parser.add_argument("--drivers", default="default", metavar="default|cautious|sporty",
+                        help="driver population (default: default)")
     parser.add_argument("--recordings", type=int, default=1, metavar="N",
                         help="number of recordings (default 1)")
     parser.add_argument("--duration-s", type=float, default=900.0, metavar="S",
@@ -31,12 +43,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from mil.errors import InputError
     from mil.synth import SynthConfig, synthesize
 
+    if args.stats is not None:
+        from mil import highd
+        from mil.synth.stats import format_stats, recording_stats
+
+        print(format_stats(recording_stats(args.stats),
+                           len(highd.list_recording_ids(args.stats))))
+        return 0
+    if args.out is None:
+        raise InputError("is required (or give --stats DIR)", field="--out")
     config = SynthConfig(recordings=args.recordings, duration_s=args.duration_s, seed=args.seed,
                          lanes=args.lanes, cutin_rate_per_h=args.cutin_rate,
                          density=args.density, flow_veh_per_h=args.flow_vph,
-                         truck_share=args.truck_share, first_id=args.first_id)
+                         truck_share=args.truck_share, first_id=args.first_id,
+                         profile=args.profile, traffic=args.traffic, drivers=args.drivers)
     summary = synthesize(args.out, config, progress=not args.no_progress)
     rows = sum(s["rows"] for s in summary["stats"].values())
     print(f"wrote {len(summary['recording_ids'])} recording(s), {rows} track rows, "

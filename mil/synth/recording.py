@@ -18,12 +18,14 @@ import pandas as pd
 
 from mil import highd
 from mil.errors import InputError
+from mil.synth.profiles import DRIVER_SETS, PROFILES, TRAFFIC_STATES, traffic_config
 from mil.synth.traffic import DT_S, TrafficConfig, TrafficLog, TrafficSim
 
 #: Bumped whenever the output for the same options and seed changes (data made with another
 #: version must be regenerated to be reproducible; tests/test_synth.py's fixture test fails
-#: when the output changes without the fixture being regenerated). 3: as of commit c79b0ac.
-GENERATOR_VERSION = 3
+#: when the output changes without the fixture being regenerated). 3: as of commit c79b0ac;
+#: 4: signed ttc (real highD's convention), comfortable braking far above v0.
+GENERATOR_VERSION = 4
 FRAME_RATE_HZ = 25.0
 #: Vehicles per hour and direction of the --density presets. "dense" gives a
 #: full-size recording (about 350,000 track rows for 900 s on 3+3 lanes, like highD's).
@@ -54,6 +56,14 @@ class SynthConfig:
     flow_veh_per_h: float | None = None  # overrides density
     truck_share: float | None = None  # default: drawn per recording in [0.15, 0.25]
     first_id: int = 1
+    #: "classic": the options above as given; "highd": calibrated to real highD's aggregate
+    #: statistics (mil.synth.profiles; docs/highd.md): per recording a traffic state, flow,
+    #: truck share and speed limit are drawn, and trucks can be the SV of a cut-in.
+    profile: str = "classic"
+    #: Force one traffic state (free, dense, congested, stop_and_go); None: the profile's.
+    traffic: str | None = None
+    #: Driver population: default, cautious, sporty (held-out test sets use the others).
+    drivers: str = "default"
 
     def validate(self) -> None:
         """Raise InputError naming the first bad option (before anything is written)."""
@@ -68,11 +78,15 @@ class SynthConfig:
              "between 0 and 600 cut-ins per hour"),
             ("--density", self.density in DENSITY_FLOW_VEH_PER_H,
              " or ".join(DENSITY_FLOW_VEH_PER_H)),
-            ("--flow-vph", self.flow_veh_per_h is None or 100.0 <= self.flow_veh_per_h <= 3000.0,
-             "between 100 and 3000 vehicles per hour and direction"),
+            ("--flow-vph", self.flow_veh_per_h is None or 100.0 <= self.flow_veh_per_h <= 6000.0,
+             "between 100 and 6000 vehicles per hour and direction"),
             ("--truck-share", self.truck_share is None or 0.0 <= self.truck_share <= 0.6,
              "between 0 and 0.6"),
             ("--first-id", self.first_id >= 1, "at least 1"),
+            ("--profile", self.profile in PROFILES, " or ".join(PROFILES)),
+            ("--traffic", self.traffic is None or self.traffic in TRAFFIC_STATES,
+             " or ".join(TRAFFIC_STATES)),
+            ("--drivers", self.drivers in DRIVER_SETS, " or ".join(DRIVER_SETS)),
         ]
         for name, ok, expected in checks:
             if not ok:
@@ -80,7 +94,8 @@ class SynthConfig:
                          "--seed": self.seed, "--lanes": self.lanes,
                          "--cutin-rate": self.cutin_rate_per_h, "--density": self.density,
                          "--flow-vph": self.flow_veh_per_h, "--truck-share": self.truck_share,
-                         "--first-id": self.first_id}[name]
+                         "--first-id": self.first_id, "--profile": self.profile,
+                         "--traffic": self.traffic, "--drivers": self.drivers}[name]
                 raise InputError(f"{value!r} is out of range (expected {expected})", field=name)
 
     @property
@@ -210,18 +225,25 @@ def generate_recording(recording_id: int, config: SynthConfig) -> SyntheticRecor
     lane_w, upper, lower = _road_layout(rng, config.lanes)
     # Markings are rounded to cm in the file; the simulation uses the same lane width.
     lane_w = round(upper[1] - upper[0], 2)
-    truck_share = config.truck_share if config.truck_share is not None \
-        else float(rng.uniform(0.15, 0.25))
-    tcfg = TrafficConfig(lanes_per_direction=config.lanes, lane_width_m=lane_w,
-                         duration_s=config.duration_s, flow_veh_per_h=config.flow,
-                         truck_share=truck_share, cutins_per_h=config.cutin_rate_per_h)
+    tcfg, extra = traffic_config(config, lane_w, rng)
     log = TrafficSim(tcfg, rng).run()
-    return assemble_recording(recording_id, log, tcfg, upper, lower)
+    rec = assemble_recording(recording_id, log, tcfg, upper, lower,
+                             standstill_noise_mps=extra["standstill_noise_mps"], rng=rng)
+    rec.recording_meta["speed_limit"] = extra["speed_limit"]
+    rec.stats["traffic"] = extra["traffic"]
+    return rec
 
 
 def assemble_recording(recording_id: int, log: TrafficLog, tcfg: TrafficConfig,
-                       upper: list[float], lower: list[float]) -> SyntheticRecording:
-    """Turn a traffic log into highD tables (raw snake_case) and verified ground truth."""
+                       upper: list[float], lower: list[float], *,
+                       standstill_noise_mps: float = 0.0,
+                       rng: np.random.Generator | None = None) -> SyntheticRecording:
+    """Turn a traffic log into highD tables (raw snake_case) and verified ground truth.
+
+    ``standstill_noise_mps``: measurement noise written on the speed of vehicles slower
+    than 0.3 m/s, within +-this bound, so that standstill speeds can read slightly
+    reversed as in real highD (down to about -0.09 m/s; docs/highd.md).
+    """
     n_l = tcfg.lanes_per_direction
     seg = tcfg.observed_length_m
     veh = log.vehicles
@@ -273,7 +295,17 @@ def assemble_recording(recording_id: int, log: TrafficLog, tcfg: TrafficConfig,
     v_pre = np.where(has, v[prow], 0.0)
     thw = np.where(has & (v > 0.01), dhw / np.maximum(v, 0.01), 0.0)
     closing = v - v_pre
-    ttc = np.where(has & (closing > 1e-3), dhw / np.maximum(closing, 1e-3), 0.0)
+    # Signed, as real highD writes it: negative while the gap opens; 0 without a preceding
+    # vehicle or when the speeds are equal (closing speed within 1 mm/s).
+    defined = has & (np.abs(closing) > 1e-3)
+    ttc = np.where(defined, dhw / np.where(defined, closing, 1.0), 0.0)
+    v_written = v
+    if standstill_noise_mps > 0 and rng is not None:
+        slow = v < 0.3
+        noise = np.clip(rng.normal(0.0, standstill_noise_mps / 2, int(slow.sum())),
+                        -standstill_noise_mps, standstill_noise_mps)
+        v_written = v.copy()
+        v_written[slow] = v[slow] + noise
     # Image coordinates: direction 2 towards +x in the lower lanes, direction 1 towards -x
     # in the upper lanes; y grows downwards; upper-left corner of the bounding box.
     sign = np.where(direction == 1, -1.0, 1.0)
@@ -286,7 +318,7 @@ def assemble_recording(recording_id: int, log: TrafficLog, tcfg: TrafficConfig,
         "y": yc - width / 2,
         "width": length,
         "height": width,
-        "x_velocity": sign * v,
+        "x_velocity": sign * v_written,
         "y_velocity": -sign * vy,
         "x_acceleration": sign * a,
         "y_acceleration": -sign * ay,

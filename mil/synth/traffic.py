@@ -25,6 +25,7 @@ Models (sources):
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -56,6 +57,27 @@ class TrafficConfig:
     min_new_follower_thw_s: float = 1.5  # ordinary lane change gap acceptance
     max_new_follower_brake_mps2: float = 1.0
     min_thw_at_crossing_s: float = 1.35  # predicted; ordinary changes abort otherwise
+    # Driver-vehicle populations (ranges of uniform draws unless said otherwise).
+    car_v0_mps: tuple[float, float] = (34.0, 4.0)  # normal (mean, std), clipped to 25-45
+    truck_v0_mps: tuple[float, float] = (24.0, 1.2)  # normal, clipped to 21-27
+    truck_length_m: tuple[float, float] = (10.0, 18.5)
+    car_time_gap_s: tuple[float, float] = (0.9, 1.8)
+    car_max_accel_mps2: tuple[float, float] = (0.8, 2.0)
+    reaction_time_s: tuple[float, float] = (0.3, 0.9)
+    speed_limit_mps: float | None = None  # cars' desired speed capped near it (compliance)
+    lc_incentive_car_mps2: float = 0.4  # MOBIL-like threshold for a change to the left
+    lc_cooldown_s: tuple[float, float] = (20.0, 60.0)  # after a completed lane change
+    # A bottleneck just downstream of the observed segment (congestion upstream of it):
+    # drivers in it keep at most ``bottleneck_speed_mps`` (+ amplitude * sin(2 pi t / period),
+    # never below 0: stop-and-go waves) and a time gap ``bottleneck_time_gap_factor`` times
+    # their own (the capacity drop of queue discharge). None: no bottleneck.
+    bottleneck_speed_mps: float | None = None
+    bottleneck_amplitude_mps: float = 0.0
+    bottleneck_period_s: float = 90.0
+    bottleneck_time_gap_factor: float = 2.0
+    bottleneck_offset_m: float = 20.0  # zone starts this far after the segment's end
+    cutin_sv_trucks: bool = False  # trucks may be the SV of an injected cut-in
+    cutin_min_speed_mps: float = 15.0  # SV and PV at least this fast at the crossing
 
     @property
     def road_length_m(self) -> float:
@@ -100,7 +122,9 @@ def eidm_accel(v, v0, T, a, b, s0, gap, v_l, a_l, has_leader):
     comfortable deceleration ``b`` instead of IDM's emergency braking. Vectorised.
     """
     v = np.asarray(v, dtype=float)
-    free = a * (1.0 - (v / v0) ** 4)
+    # Far above the desired speed (entering a slow zone) drivers brake comfortably, not
+    # with IDM's (v/v0)^4 (Treiber & Kesting, "Traffic Flow Dynamics", 2013, IIDM idea).
+    free = np.maximum(a * (1.0 - (v / v0) ** 4), -b)
     gap = np.maximum(gap, 0.1)
     dv = v - v_l
     s_star = s0 + np.maximum(0.0, v * T + v * dv / (2 * np.sqrt(a * b)))
@@ -172,20 +196,24 @@ class TrafficSim:
         truck = rng.random() < self.cfg.truck_share
         if truck:
             lane = 1 if (n == 2 or rng.random() < 0.9) else 2
-            p = dict(length=rng.uniform(10.0, 18.5), width=rng.uniform(2.4, 2.6),
-                     v0=float(np.clip(rng.normal(24.0, 1.2), 21.0, 27.0)),
+            p = dict(length=rng.uniform(*self.cfg.truck_length_m), width=rng.uniform(2.4, 2.6),
+                     v0=float(np.clip(rng.normal(*self.cfg.truck_v0_mps), 21.0, 27.0)),
                      T=rng.uniform(1.4, 2.2), amax=rng.uniform(0.4, 0.8),
                      b=rng.uniform(1.2, 2.0), s0=3.0)
         else:
-            v0 = float(np.clip(rng.normal(34.0, 4.0), 25.0, 45.0))
+            v0 = float(np.clip(rng.normal(*self.cfg.car_v0_mps), 25.0, 45.0))
+            if self.cfg.speed_limit_mps is not None:  # most drivers keep near the limit
+                v0 = min(v0, self.cfg.speed_limit_mps * float(rng.uniform(0.95, 1.15)))
             # Faster drivers enter further left (lane use on German autobahns).
             weights = np.arange(1, n + 1, dtype=float) ** (1.0 + (v0 - 30.0) / 8.0)
             lane = int(rng.choice(np.arange(1, n + 1), p=weights / weights.sum()))
             p = dict(length=rng.uniform(3.9, 5.2), width=rng.uniform(1.75, 2.05), v0=v0,
-                     T=rng.uniform(0.9, 1.8), amax=rng.uniform(0.8, 2.0),
+                     T=rng.uniform(*self.cfg.car_time_gap_s),
+                     amax=rng.uniform(*self.cfg.car_max_accel_mps2),
                      b=rng.uniform(1.5, 2.5), s0=2.0)
         p["truck"] = truck
-        p["delay"] = int(round(rng.uniform(0.3, 0.9) / DT_S))
+        p["delay"] = int(min(round(rng.uniform(*self.cfg.reaction_time_s) / DT_S),
+                             _DELAY_SLOTS - 1))
         return lane, p
 
     def _append(self, direction: int, lane: int, p: dict, s: float, v: float) -> None:
@@ -296,8 +324,29 @@ class TrafficSim:
         has = leader >= 0
         lj = np.where(has, leader, 0)
         gap = f["s"][lj] - f["length"][lj] / 2 - f["s"][idx] - f["length"][idx] / 2
-        return eidm_accel(f["v"][idx], f["v0"][idx], f["T"][idx], f["amax"][idx], f["b"][idx],
+        v0, T = self._v0_T
+        return eidm_accel(f["v"][idx], v0[idx], T[idx], f["amax"][idx], f["b"][idx],
                           f["s0"][idx], gap, f["v"][lj], f["a"][lj], has)
+
+    def bottleneck_speed(self, t: float) -> float:
+        """The bottleneck's speed cap at time t [m/s] (inf without a bottleneck)."""
+        cfg = self.cfg
+        if cfg.bottleneck_speed_mps is None:
+            return math.inf
+        wave = cfg.bottleneck_amplitude_mps * math.sin(2 * math.pi * t / cfg.bottleneck_period_s)
+        return max(cfg.bottleneck_speed_mps + wave, 0.0)
+
+    def _effective_v0_T(self) -> tuple[np.ndarray, np.ndarray]:
+        """Desired speed and time gap per vehicle now (changed inside the bottleneck)."""
+        f, cfg = self.f, self.cfg
+        if cfg.bottleneck_speed_mps is None:
+            return f["v0"], f["T"]
+        start = cfg.upstream_m + cfg.observed_length_m + cfg.bottleneck_offset_m
+        inside = f["s"] + f["length"] / 2 > start
+        cap = max(self.bottleneck_speed(self.t), 0.05)  # v0 > 0 for the IDM
+        v0 = np.where(inside, np.minimum(f["v0"], cap), f["v0"])
+        T = np.where(inside, f["T"] * cfg.bottleneck_time_gap_factor, f["T"])
+        return v0, T
 
     def _gap(self, idx, leader) -> np.ndarray:
         f = self.f
@@ -316,6 +365,7 @@ class TrafficSim:
             self.t += DT_S
             return
         idx = np.arange(n)
+        self._v0_T = self._effective_v0_T()  # used by every _idm call of this step
         y_tot = f["y"] + f["wander"]
         kc = self._centre_lane(y_tot)
         half_w = f["width"] / 2
@@ -447,7 +497,7 @@ class TrafficSim:
             b["lc"][done] = False
             # Drivers settle before changing again (keeps the lane-change share of vehicles
             # seen in a 420 m segment near highD's: ~5,600 lane changes for 110,000 vehicles).
-            f["cooldown"][done] = t + self.rng.uniform(20.0, 60.0, len(done))
+            f["cooldown"][done] = t + self.rng.uniform(*cfg.lc_cooldown_s, len(done))
         # Ordinary changes: abort before committing if the follower in the target lane
         # would have a THW below the guarantee when the centre crosses the marking, or the
         # gap ahead closes. Reservations count: a car changing into the same lane from the
@@ -507,7 +557,7 @@ class TrafficSim:
         a_l = self._idm(cand, lead_l)
         a_r = self._idm(cand, lead_r)
         truck = b["truck"][cand]
-        want_l = (k < n_l) & (a_l - a_cur > np.where(truck, 0.8, 0.4)) \
+        want_l = (k < n_l) & (a_l - a_cur > np.where(truck, 0.8, cfg.lc_incentive_car_mps2)) \
             & (f["v0"][cand] - f["v"][cand] > 1.5) & (~truck | (k == 1))
         want_r = (k > 1) & (a_r > a_cur - 0.1) & (a_r > 0.0)
         target = np.where(want_l, kl, np.where(want_r, kr, 0))
@@ -583,11 +633,12 @@ class TrafficSim:
         W, n_l = cfg.lane_width_m, cfg.lanes_per_direction
         x0, x1 = cfg.upstream_m, cfg.upstream_m + cfg.observed_length_m
         busy = b["lc"] | b["plan"] | (f["lock"] > t) | (f["sv_reserved"] > t)
-        sv_cand = np.flatnonzero(~busy & ~b["truck"] & (f["s"] > x0 - 300) & (f["s"] < x1))
+        sv_ok = ~busy if cfg.cutin_sv_trucks else ~busy & ~b["truck"]
+        sv_cand = np.flatnonzero(sv_ok & (f["s"] > x0 - 300) & (f["s"] < x1))
         rng.shuffle(sv_cand)
         for sv in sv_cand[:12]:
             v_sv, s_sv = f["v"][sv], f["s"][sv]
-            if v_sv < 15.0:
+            if v_sv < cfg.cutin_min_speed_mps:
                 continue
             lat_speed = rng.uniform(*cfg.cutin_lateral_speed_mps)
             T_lat = 1.5 * W / lat_speed  # cubic profile: peak lateral speed 1.5 W / T
@@ -658,7 +709,7 @@ class TrafficSim:
         g0 = f["s"][pv] - f["length"][pv] / 2 - f["s"][sv] - L_sv / 2
         r0 = f["v"][pv] - v_sv
         v_end = v_sv + dv
-        if v_end > f["v0"][pv] + 4.0 or v_end < 15.0:
+        if v_end > f["v0"][pv] + 4.0 or v_end < self.cfg.cutin_min_speed_mps:
             return None
         lead = self._pv_leader(pv)
         for T_prep in (2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0):
