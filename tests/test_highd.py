@@ -188,7 +188,10 @@ def test_fixture_neighbours_and_headways_are_consistent():
     closing = me.v_mps.to_numpy() - pre.v_mps.to_numpy()
     fast = closing > 0.5
     np.testing.assert_allclose(me.ttc_s[fast], me.dhw_m[fast] / closing[fast], rtol=0.05)
-    assert (me.ttc_s[closing < -0.05] == 0).all()  # not closing: ttc not defined
+    # Signed, as real highD writes it: negative while the gap opens.
+    opening = closing < -0.5
+    assert opening.any()
+    np.testing.assert_allclose(me.ttc_s[opening], me.dhw_m[opening] / closing[opening], rtol=0.05)
     none = t[~has]
     assert (none[["dhw_m", "thw_s", "ttc_s", "preceding_v_mps"]] == 0).all().all()
     # Left neighbours are in the lane to the left of travel (lane + 1) and really ahead /

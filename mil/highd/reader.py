@@ -9,7 +9,8 @@ tooling, summarised in DESIGN.md section 4 and docs/highd.md):
   downwards); ``width`` is the vehicle's length, ``height`` its width;
 - driving direction 1 (upper lanes) moves towards -x, direction 2 (lower lanes) towards +x;
 - neighbour ``*Id`` columns are 0 when there is no such vehicle; dhw, thw, ttc and
-  precedingXVelocity are 0 without a preceding vehicle, ttc is 0 where it is not defined;
+  precedingXVelocity are 0 without a preceding vehicle, ttc is 0 where it is not defined
+  and signed (negative while the gap to the preceding vehicle opens);
 - laneId counts every area between lane markings, the outer ones and the median included.
 
 :func:`read_recording` validates a recording (every problem at once, as one
@@ -67,7 +68,8 @@ class Recording:
     - neighbour ids ``preceding_id, following_id, left_preceding_id, left_alongside_id,
       left_following_id, right_preceding_id, right_alongside_id, right_following_id``
       (0 = none; highD already defines left/right relative to the direction of travel);
-    - ``dhw_m, thw_s, ttc_s`` (0 = no preceding vehicle / not defined, as in highD: mask
+    - ``dhw_m, thw_s, ttc_s`` (ttc signed: negative while the gap opens; 0 = no preceding
+      vehicle / not defined, as in highD: mask
       on ``preceding_id``), ``preceding_v_mps`` (preceding vehicle's speed along travel,
       0 when none), ``lane_id`` (highD's raw laneId).
 

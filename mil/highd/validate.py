@@ -261,7 +261,9 @@ def _validate_tracks(df: pd.DataFrame | None, path: Path,
                    f"unknown vehicle id {int(nid[idx[0]])} (not present in "
                    f"frame {int(frames_raw[idx[0]])})",
                    "0 (none) or the id of a vehicle in the same frame", line_list(idx), file=name)
-    negative = [c for c in ("dhw", "thw", "ttc") if (df[c].to_numpy() < 0).any()]
+    # ttc is signed in real highD (negative while the gap opens; docs/highd.md), so only
+    # the distance and the time headway must be non-negative.
+    negative = [c for c in ("dhw", "thw") if (df[c].to_numpy() < 0).any()]
     for c in negative:
         ck.add(c, "negative value", ">= 0 (0 = none / not defined)",
                line_list(np.flatnonzero(df[c].to_numpy() < 0)), file=name)
