@@ -20,10 +20,11 @@ import numpy as np
 import pandas as pd
 
 from fmus.predictor.predictor_core import (
-    DEFAULT_FEATURES,
+    BOUNDED_FEATURES,
     DEFAULT_HORIZON_S,
     FEATURE_VOCABULARY,
     RAW_INPUTS,
+    RELATIVE_FEATURES,
     SAMPLE_TIME_S,
     STUDY_FEATURES,
     compute_features,
@@ -32,8 +33,10 @@ from mil.errors import InputError, Problem, ValidationError
 from mil.validation import line_list
 
 #: Selectable feature sets (``--features NAME`` or a comma-separated list of names).
-FEATURE_SETS: dict[str, tuple[str, ...]] = {"study": STUDY_FEATURES, "relative": DEFAULT_FEATURES}
-DEFAULT_FEATURE_SET = "relative"
+FEATURE_SETS: dict[str, tuple[str, ...]] = {"study": STUDY_FEATURES,
+                                            "relative": RELATIVE_FEATURES,
+                                            "bounded": BOUNDED_FEATURES}
+DEFAULT_FEATURE_SET = "bounded"
 
 FEATURE_COLUMNS = ("event_id", "frame", "k") + RAW_INPUTS
 EVENT_COLUMNS = ("event_id", "recording_id")
@@ -243,12 +246,16 @@ def split_events(dataset: Dataset, by: str = "event", seed: int = SPLIT_SEED,
                  fractions=tuple(fractions))
 
 
-def fit_norm(train: list[EventSequence], residual: bool = False) -> dict:
+def fit_norm(train: list[EventSequence], residual: bool = False,
+             per_horizon: bool = False) -> dict:
     """Feature mean/std and target mean/std from the training events only.
 
     ``residual``: the model predicts a(t+h) − a(t) (the change from the current
     acceleration, so persistence is its zero output); the target statistics are then those
     of the changes over all valid (frame, horizon) pairs.
+    ``per_horizon``: also ``target_mean_h`` / ``target_std_h``, one per horizon, which
+    replace the scalars in training (so the small changes 0.04 s ahead weigh as much in
+    the loss as those 3 s ahead); the export folds them into the output layer.
     """
     feats = np.concatenate([s.features for s in train])
     if residual:
@@ -257,9 +264,27 @@ def fit_norm(train: list[EventSequence], residual: bool = False) -> dict:
         a = np.concatenate([s.raw["a_sv_mps2"] for s in train])
     std = feats.std(axis=0)
     std = np.where(std > 1e-6, std, 1.0)  # a constant feature: leave it unscaled
-    return {"mean": feats.mean(axis=0).tolist(), "std": std.tolist(),
+    norm = {"mean": feats.mean(axis=0).tolist(), "std": std.tolist(),
             "target_mean": float(a.mean()), "target_std": float(max(a.std(), 1e-6)),
             "residual": bool(residual)}
+    if per_horizon:
+        base = [(s.raw["a_sv_mps2"][:, None] if residual else 0.0) for s in train]
+        n_h = train[0].targets.shape[1]
+        means, stds = [], []
+        for j in range(n_h):
+            vals = np.concatenate([(s.targets[:, j] - (b[:, 0] if residual else 0.0))
+                                   [s.mask[:, j]] for s, b in zip(train, base, strict=True)])
+            means.append(float(vals.mean()) if vals.size else 0.0)
+            stds.append(float(max(vals.std(), 1e-6)) if vals.size else 1.0)
+        norm["target_mean_h"], norm["target_std_h"] = means, stds
+    return norm
+
+
+def target_scale(norm: dict) -> tuple[np.ndarray | float, np.ndarray | float]:
+    """(mean, std) of the normalised targets: per horizon when fitted so, else scalars."""
+    if "target_std_h" in norm:
+        return np.asarray(norm["target_mean_h"]), np.asarray(norm["target_std_h"])
+    return norm["target_mean"], norm["target_std"]
 
 
 def to_arrays(seqs: list[EventSequence], norm: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -270,13 +295,13 @@ def to_arrays(seqs: list[EventSequence], norm: dict) -> tuple[np.ndarray, np.nda
     y = np.zeros((len(seqs), t_max, n_h), dtype=np.float32)
     m = np.zeros((len(seqs), t_max, n_h), dtype=bool)
     mean, std = np.asarray(norm["mean"]), np.asarray(norm["std"])
+    t_mean, t_std = target_scale(norm)
     for i, s in enumerate(seqs):
         n = s.length
         x[i, :n] = (s.features - mean) / std
         # Padding repeats the last frame so the (unused) padded steps stay in range.
         x[i, n:] = x[i, n - 1]
         base = s.raw["a_sv_mps2"][:, None] if norm.get("residual") else 0.0
-        y[i, :n] = np.where(s.mask, (s.targets - base - norm["target_mean"]) /
-                            norm["target_std"], 0)
+        y[i, :n] = np.where(s.mask, (s.targets - base - t_mean) / t_std, 0)
         m[i, :n] = s.mask
     return x, y, m

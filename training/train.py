@@ -17,8 +17,9 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from fmus.predictor.predictor_core import DomainEnvelope, blend_to_persistence, fit_domain
 from mil.errors import InputError
-from training.dataset import Dataset, EventSequence, Split, fit_norm, to_arrays
+from training.dataset import Dataset, EventSequence, Split, fit_norm, target_scale, to_arrays
 from training.models import build_model
 
 CHECKPOINT_FORMAT = "mil.checkpoint/1"
@@ -41,6 +42,7 @@ class TrainConfig:
     weight_decay: float = 0.0
     max_minutes: float | None = None  # wall-clock cap (recorded as stop reason)
     residual: bool = True  # predict the change from the current acceleration (see docs)
+    per_horizon_norm: bool = True  # normalise the targets per horizon (see docs)
     model_args: dict = field(default_factory=dict)
 
 
@@ -107,7 +109,8 @@ def train_model(dataset: Dataset, split: Split, config: TrainConfig,
 
     train_seqs: list[EventSequence] = dataset.subset(split.train)
     val_seqs = dataset.subset(split.val)
-    norm = fit_norm(train_seqs, residual=config.residual)
+    norm = fit_norm(train_seqs, residual=config.residual,
+                    per_horizon=config.per_horizon_norm)
     x_tr, y_tr, m_tr = to_arrays(train_seqs, norm)
     x_va, y_va, m_va = to_arrays(val_seqs, norm)
     lengths = np.array([s.length for s in train_seqs])
@@ -118,7 +121,8 @@ def train_model(dataset: Dataset, split: Split, config: TrainConfig,
     model = build_model(config.model, {"n_features": n_f, "n_outputs": n_h,
                                        **config.model_args}).to(device)
     opt = torch.optim.Adam(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
-    t_std = norm["target_std"]
+    # RMSE in m/s² from the normalised loss (per-horizon scales: their rms)
+    t_std = float(np.sqrt(np.mean(np.square(target_scale(norm)[1]))))
 
     history: list[dict] = []
     # Losses of the untrained model: the reference "the loss falls" is judged against.
@@ -186,6 +190,7 @@ def train_model(dataset: Dataset, split: Split, config: TrainConfig,
         "state_dict": {k: v.detach().cpu() for k, v in model.state_dict().items()},
         "features": list(dataset.feature_names),
         "norm": norm,
+        "domain": fit_domain(np.concatenate([s.features for s in train_seqs])),
         "horizon_s": list(dataset.horizon_s),
         "sample_time_s": dataset.sample_time_s,
         "history": int(max(lengths)),
@@ -264,7 +269,13 @@ def predict(model: torch.nn.Module, ckpt: dict, seqs: list[EventSequence],
     model = model.to(device).eval()
     with torch.no_grad():
         out = model(torch.from_numpy(x).to(device)).cpu().numpy().astype(np.float64)
-    out = out * norm["target_std"] + norm["target_mean"]
-    if norm.get("residual"):
-        return [out[i, :s.length] + s.raw["a_sv_mps2"][:, None] for i, s in enumerate(seqs)]
-    return [out[i, :s.length] for i, s in enumerate(seqs)]
+    t_mean, t_std = target_scale(norm)
+    out = out * t_std + t_mean
+    preds = [out[i, :s.length] + (s.raw["a_sv_mps2"][:, None] if norm.get("residual") else 0.0)
+             for i, s in enumerate(seqs)]
+    if ckpt["architecture"] == "lstm" and ckpt.get("domain") is not None:
+        # the shipped predictor's fallback outside the training envelope (predictor_core)
+        env = DomainEnvelope(ckpt["domain"], len(ckpt["features"]))
+        preds = [blend_to_persistence(p, env.weight(s.features), s.raw["a_sv_mps2"])
+                 for p, s in zip(preds, seqs, strict=True)]
+    return preds

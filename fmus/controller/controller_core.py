@@ -46,6 +46,9 @@ STATUS_INACCURATE = 1  # OSQP "solved inaccurate" / iteration limit with a usabl
 STATUS_FAILED = 2  # no usable solution: the fallback (maximum braking) was applied
 
 N_STATES = 4
+#: Measured speeds down to this much below 0 are standstill noise (real highD reads down to
+#: about -0.09 m/s) and are used as 0; the same bound as predictor_core and plant_core.
+SPEED_TOLERANCE_MPS = 0.5
 #: Largest constraint violation (m, m/s, m/s^2) still accepted as an inaccurate solution.
 INACCURATE_TOL = 1e-2
 

@@ -161,10 +161,12 @@ class MilController(fmi_base.DeclaredSlave):
         self._ensure_core()
         self._time = current_time
         self._apply_tunables()
-        if self.v_mps < 0.0:
-            raise ValueError(f"input v_mps={self.v_mps!r} must be >= 0")
+        if self.v_mps < -controller_core.SPEED_TOLERANCE_MPS:
+            raise ValueError(f"input v_mps={self.v_mps!r} must be >= "
+                             f"-{controller_core.SPEED_TOLERANCE_MPS} (measurement noise at "
+                             "standstill reads as 0; lower is impossible)")
         ref = self._reference() if self.use_ref else None
-        result = self._core.step(self.gap_m, self.v_rel_mps, self.v_mps, self.a_mps2,
+        result = self._core.step(self.gap_m, self.v_rel_mps, max(self.v_mps, 0.0), self.a_mps2,
                                  bool(self.has_target), ref, step_size)
         self.a_cmd_mps2 = result.a_cmd_mps2
         self.solver_status = int(result.status)

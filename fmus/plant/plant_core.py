@@ -21,6 +21,9 @@ from typing import NamedTuple
 G_MPS2 = 9.80665  # standard gravity
 #: Sentinel for "no finite value" of TTC and THW (FMI Reals should stay finite) [s].
 TIME_SENTINEL_S = 1.0e3
+#: A recorded initial speed down to this much below 0 is standstill noise (real highD reads
+#: down to about -0.09 m/s) and starts the plant at 0; the same bound as the other cores.
+SPEED_TOLERANCE_MPS = 0.5
 
 
 class Vehicle(NamedTuple):
@@ -122,10 +125,11 @@ class Plant:
         for name, value in (("x0_m", x0_m), ("v0_mps", v0_mps), ("a0_mps2", a0_mps2)):
             if not math.isfinite(value):
                 raise ValueError(f"plant initial state {name}={value!r} is not finite")
-        if v0_mps < 0:
-            raise ValueError(f"plant initial state v0_mps={v0_mps!r} must be >= 0")
+        if v0_mps < -SPEED_TOLERANCE_MPS:
+            raise ValueError(f"plant initial state v0_mps={v0_mps!r} must be >= "
+                             f"-{SPEED_TOLERANCE_MPS} (standstill noise; lower is impossible)")
         self.x_m = float(x0_m)
-        self.v_mps = float(v0_mps)
+        self.v_mps = max(float(v0_mps), 0.0)
         self.a_act_mps2 = float(a0_mps2)  # actuator (lag) state
         self.a_mps2 = float(a0_mps2)  # vehicle acceleration (actuator minus resistances)
         self.collided = False  # latched by step(): an in-lane vehicle ahead overlapped the SV

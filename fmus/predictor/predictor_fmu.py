@@ -52,12 +52,19 @@ class MilPredictor(fmi_base.DeclaredSlave):
         for name in INPUTS:
             setattr(self, name, 0.0)
         self.a_pred_next = 0.0
+        self.in_domain = True
+        self.domain_weight = 1.0
         self._pred = np.zeros(N_PRED)
         d = self._decl = fmi_base.Declarations(self)
         for name, (unit, text) in INPUTS.items():
             d.real_input(name, text, unit)
         d.real_output("a_pred_next", f"predicted SV acceleration {horizon[0]:g} s ahead "
                       "(the model's first horizon point)", "m/s2")
+        d.boolean_output("in_domain", "true while every input feature lies inside the "
+                         "training envelope (resources/lstm/meta.json domain); outside it the "
+                         "predictions blend towards persistence (docs/fmus.md)")
+        d.real_output("domain_weight", "weight of the LSTM in the blend with persistence: 1 "
+                      "inside the envelope, 0 a margin beyond it", "1")
         for k in range(1, N_PRED + 1):
             d.real_output(f"a_pred_{k}", f"predicted SV acceleration at t + {k * GRID_STEP_S:.1f}"
                           " s", "m/s2", getter=lambda i=k - 1: float(self._pred[i]))
@@ -84,18 +91,19 @@ class MilPredictor(fmi_base.DeclaredSlave):
                              f"sample time {self._core.sample_time_s!r} s (resources/lstm/"
                              "meta.json): the LSTM consumes one frame per step")
         raw = {name: getattr(self, name) for name in INPUTS}
-        if raw["v_sv_mps"] < 0 or raw["v_pv_mps"] < 0:
-            raise ValueError(f"speeds must be >= 0, got v_sv_mps={raw['v_sv_mps']!r}, "
-                             f"v_pv_mps={raw['v_pv_mps']!r}")
+        # speeds down to -SPEED_TOLERANCE_MPS are standstill noise; lower ones raise here
         prediction = self._core.step(raw)
         self.a_pred_next = float(prediction[0])
+        self.domain_weight = self._core.domain_weight
+        self.in_domain = self._core.in_domain
         self._pred = self._to_grid(prediction)
         return True
 
     @fmi_base.fmi_entry
     def _get_fmu_state(self):
         return {"vars": self._decl.values(self._decl.inputs), "core": self._core.get_state(),
-                "a_pred_next": self.a_pred_next, "pred": self._pred.copy()}
+                "a_pred_next": self.a_pred_next, "pred": self._pred.copy(),
+                "in_domain": self.in_domain, "domain_weight": self.domain_weight}
 
     @fmi_base.fmi_entry
     def _set_fmu_state(self, state):
@@ -103,3 +111,5 @@ class MilPredictor(fmi_base.DeclaredSlave):
         self._core.set_state(state["core"])
         self.a_pred_next = float(state["a_pred_next"])
         self._pred = np.array(state["pred"], dtype=float)
+        self.in_domain = bool(state.get("in_domain", True))
+        self.domain_weight = float(state.get("domain_weight", 1.0))

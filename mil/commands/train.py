@@ -10,8 +10,9 @@ def add_training_arguments(parser) -> None:
     """The data and training options `mil train` and `mil evaluate` share."""
     parser.add_argument("--data", default="training/data",
                         help="folder with events.csv + features.csv (default: %(default)s)")
-    parser.add_argument("--features", default="relative",
-                        help="feature set: 'relative' (default), 'study', or comma-separated names")
+    parser.add_argument("--features", default="bounded",
+                        help="feature set: 'bounded' (default), 'relative', 'study', or "
+                             "comma-separated names")
     parser.add_argument("--split", default="event", choices=("event", "recording"))
     parser.add_argument("--lr", type=float, default=1e-4, help="Adam learning rate (the study's)")
     parser.add_argument("--batch-size", type=int, default=16)
@@ -25,6 +26,9 @@ def add_training_arguments(parser) -> None:
     parser.add_argument("--residual", action=argparse.BooleanOptionalAction, default=True,
                         help="predict the change from the current acceleration "
                              "(default: %(default)s)")
+    parser.add_argument("--per-horizon-norm", action=argparse.BooleanOptionalAction,
+                        default=True, help="normalise the targets per horizon "
+                                           "(default: %(default)s)")
     parser.add_argument("--crop-frames", type=int, default=None,
                         help="max random start offset of training sequences (default: a "
                              "third of the shortest; 0 lets the LSTM learn the window clock)")
@@ -41,6 +45,7 @@ def train_config(args, **fields):
     return TrainConfig(lr=args.lr, batch_size=args.batch_size, max_epochs=args.max_epochs,
                        patience=args.patience, device=args.device, threads=args.threads,
                        max_minutes=args.max_minutes, residual=args.residual,
+                       per_horizon_norm=args.per_horizon_norm,
                        crop_frames=args.crop_frames, **fields)
 
 

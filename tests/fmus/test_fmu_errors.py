@@ -32,13 +32,26 @@ def test_nan_input_is_rejected(fmu_paths, name, variable):
 
 @pytest.mark.parametrize("name, inputs, words", [
     ("plant", {"pv_length_m": 0.0, "pv_in_lane": True}, ("pv_length_m", "> 0")),
-    ("controller", {"v_mps": -3.0}, ("v_mps", ">= 0")),
-    ("predictor", {"v_sv_mps": -1.0}, ("v_sv_mps", ">= 0")),
+    ("controller", {"v_mps": -3.0}, ("v_mps", ">= -0.5")),
+    ("predictor", {"v_sv_mps": -1.0}, ("v_sv_mps", "impossible")),
 ])
 def test_out_of_range_input_fails_the_step(fmu_paths, name, inputs, words):
     fmu = FmuRunner(fmu_paths[name], f"{name}_range").initialize()
     fmu.set(**inputs)
     _expect_failure(fmu, lambda: fmu.step(0.04), *words)
+
+
+@pytest.mark.parametrize("name, inputs", [
+    ("controller", {"v_mps": -0.09, "gap_m": 30.0, "has_target": True}),
+    ("predictor", {"v_sv_mps": -0.09, "v_pv_mps": -0.05, "d_m": 3.0}),
+])
+def test_standstill_noise_is_accepted(fmu_paths, name, inputs):
+    """Real highD standstill speeds read down to about -0.09 m/s: accepted, used as 0."""
+    fmu = FmuRunner(fmu_paths[name], f"{name}_noise").initialize()
+    fmu.set(**inputs)
+    for _ in range(3):
+        fmu.step(0.04)
+    fmu.close()
 
 
 def test_predictor_rejects_a_step_other_than_its_sample_time(fmu_paths):

@@ -108,3 +108,66 @@ def test_core_does_not_import_torch_or_mil():
             "bad = [m for m in ('torch', 'mil') if m in sys.modules]; print(bad); "
             "sys.exit(1 if bad else 0)")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+def test_domain_envelope_blends_to_persistence_outside(tmp_path):
+    """Inside the stored envelope the LSTM speaks; a margin beyond it, persistence does."""
+    import json
+
+    from fmus.predictor.predictor_core import LstmPredictor, write_random_resources
+
+    folder = write_random_resources(tmp_path, hidden=16, head_units=8)
+    meta = json.loads((folder / "meta.json").read_text())
+    n = len(meta["features"])
+    i_v = meta["features"].index("v_sv_mps")
+    lo, hi = [-1e9] * n, [1e9] * n
+    lo[i_v], hi[i_v] = 10.0, 40.0
+    meta["domain"] = {"min": lo, "max": hi, "margin": [1.0] * n}
+    (folder / "meta.json").write_text(json.dumps(meta))
+    core = LstmPredictor.load(folder)
+    raw = {"x_sv_m": 0.0, "v_sv_mps": 20.0, "a_sv_mps2": -0.7, "x_pv_m": 30.0,
+           "v_pv_mps": 19.0, "d_m": 25.0}
+    inside = core.step(raw)
+    assert core.in_domain and core.domain_weight == 1.0
+    assert not np.allclose(inside, -0.7)
+    core.reset()
+    half = core.step({**raw, "v_sv_mps": 9.5})  # half a margin below the envelope
+    assert not core.in_domain and core.domain_weight == pytest.approx(0.5)
+    core.reset()
+    far = core.step({**raw, "v_sv_mps": 5.0})
+    assert core.domain_weight == 0.0
+    np.testing.assert_allclose(far, -0.7)  # persistence
+    assert np.all(np.isfinite(half))
+
+
+def test_standstill_noise_is_tolerated_and_impossible_speeds_refused(tmp_path):
+    from fmus.predictor.predictor_core import (
+        BOUNDED_FEATURES,
+        LstmPredictor,
+        compute_features,
+        write_random_resources,
+    )
+
+    raw = {"x_sv_m": 0.0, "v_sv_mps": -0.09, "a_sv_mps2": 0.0, "x_pv_m": 8.0,
+           "v_pv_mps": -0.05, "d_m": 2.5}
+    feats = compute_features(raw, BOUNDED_FEATURES)
+    assert np.all(np.isfinite(feats))
+    np.testing.assert_allclose(feats, compute_features({**raw, "v_sv_mps": 0.0,
+                                                        "v_pv_mps": 0.0}, BOUNDED_FEATURES))
+    core = LstmPredictor.load(write_random_resources(tmp_path, hidden=16, head_units=8))
+    assert np.all(np.isfinite(core.step(raw)))
+    with pytest.raises(ValueError, match="impossible"):
+        core.step({**raw, "v_sv_mps": -0.6})
+
+
+def test_bounded_features_stay_bounded_at_standstill_and_contact():
+    from fmus.predictor.predictor_core import BOUNDED_FEATURES, compute_features
+
+    v = np.array([0.0, 0.0, 30.0, 30.0, 5.0])
+    d = np.array([0.0, 500.0, 0.0, 500.0, 2.0])
+    f = compute_features({"x_sv_m": 0 * v, "v_sv_mps": v, "a_sv_mps2": 0 * v,
+                          "x_pv_m": 0 * v, "v_pv_mps": 0 * v, "d_m": d}, BOUNDED_FEATURES)
+    names = list(BOUNDED_FEATURES)
+    assert f[:, names.index("d_clip_m")].max() <= 150.0
+    assert f[:, names.index("thw_inv_1ps")].max() <= 4.0
+    assert f[:, names.index("ttc_inv_clip_1ps")].max() <= 2.0

@@ -22,7 +22,7 @@ def test_targets_next_frame_and_interpolation():
 def test_dataset_shapes(toy_dataset):
     s = toy_dataset.sequences[0]
     assert s.features.shape == (81, 6) and s.targets.shape == (81, 31)
-    assert toy_dataset.feature_names[0] == "d_m"
+    assert toy_dataset.feature_names[0] == "d_clip_m"  # the bounded default set
     np.testing.assert_allclose(s.targets[:-1, 0], s.raw["a_sv_mps2"][1:])
 
 

@@ -27,7 +27,11 @@ from training.train import (
 def trained(toy_dataset):
     split = split_events(toy_dataset)
     # High lr and a tiny set: it overfits within a few dozen epochs, so patience fires.
+    # Scalar target scale: the toy's next-frame changes are white noise, which per-horizon
+    # scaling would weigh like the learnable far horizons (test_residual_model_parity
+    # covers the per-horizon default).
     cfg = TrainConfig(lr=3e-3, max_epochs=150, patience=3, batch_size=4, seed=1,
+                      per_horizon_norm=False,
                       model_args={"fc_units": 32, "hidden": 32, "head_units": 16})
     return split, train_model(toy_dataset, split, cfg, progress=False)
 
@@ -142,7 +146,8 @@ def test_residual_model_parity(toy_dataset, tmp_path):
                                                       model_args={"hidden": 48}),
                       progress=False)
     core = export_lstm(res.model, res.checkpoint, tmp_path)
-    assert core.residual
+    assert core.residual and core.meta["norm"]["target_scale_folded"]  # per-horizon default
+    assert core.domain.enabled
     s = toy_dataset.subset(split.test)[0]
     ref = predict(res.model, res.checkpoint, [s])[0]
     stream = np.array([core.step({k: float(v[t]) for k, v in s.raw.items()})
