@@ -50,6 +50,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              f"{DEFAULT_WINDOW_BEFORE}; the study used 40)")
     parser.add_argument("--window-after", type=int, default=DEFAULT_WINDOW_AFTER, metavar="N",
                         help=f"features.csv frames after (default {DEFAULT_WINDOW_AFTER})")
+    parser.add_argument("--car-following", type=int, default=0, metavar="N",
+                        help="also write up to N ordinary car-following windows per recording "
+                             "(training data beyond cut-ins; ids cf_...; default 0)")
+    parser.add_argument("--car-following-window", type=int, default=201, metavar="F",
+                        help="frames per car-following window (default 201 = 8 s)")
+    parser.add_argument("--car-following-seed", type=int, default=0, metavar="K",
+                        help="seed of the draw of car-following windows (default 0)")
     parser.add_argument("--recordings", type=_id_list, metavar="IDS",
                         help="only these recordings, e.g. 1,2,5 or 1-3 (default all)")
     defaults = CutinCriteria()
@@ -105,12 +112,16 @@ def run(args) -> int:
                      window_before=args.window_before, window_after=args.window_after,
                      scenario_options=options, recordings=args.recordings,
                      with_scenarios=not args.no_scenarios, progress=not args.no_progress,
-                     cache=not args.no_cache)
+                     cache=not args.no_cache, car_following=args.car_following,
+                     car_following_window=args.car_following_window,
+                     car_following_seed=args.car_following_seed)
     scen = args.scenarios_dir or str(Path(args.out) / "scenarios")
     print(f"{len(result.events)} cut-ins in {len(result.recordings)} recording(s) "
           f"({result.n_track_rows} track rows): {Path(args.out) / 'events.csv'}, "
           f"{Path(args.out) / 'features.csv'} ({len(result.features)} rows)"
-          + ("" if args.no_scenarios else f", {len(result.scenarios)} scenarios in {scen}"))
+          + ("" if args.no_scenarios else f", {len(result.scenarios)} scenarios in {scen}")
+          + (f"; {len(result.following_events)} car-following windows"
+             if args.car_following else ""))
     truth_path = folder / INJECTED_FILE
     if truth_path.is_file():  # synthetic data: say how the detection compares to the truth
         import pandas as pd

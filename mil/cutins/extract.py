@@ -23,6 +23,7 @@ from mil.cutins.features import (
     FEATURE_COLUMNS,
     cutin_features,
 )
+from mil.cutins.following import DEFAULT_WINDOW_FRAMES, car_following_windows
 from mil.cutins.scenarios import ScenarioOptions, cutin_scenarios
 from mil.errors import InputError, Problem, ValidationError
 from mil.scenario import Scenario, write_scenario
@@ -40,6 +41,9 @@ class ExtractResult:
     recordings: list[int] = field(default_factory=list)
     n_track_rows: int = 0
     files: list[Path] = field(default_factory=list)
+    #: ordinary car-following windows (mil.cutins.following), written after the cut-ins
+    following_events: pd.DataFrame = field(default_factory=pd.DataFrame)
+    following_features: pd.DataFrame = field(default_factory=pd.DataFrame)
 
 
 def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinCriteria | None = None,
@@ -47,10 +51,15 @@ def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinCriteria | None 
                 window_after: int = DEFAULT_WINDOW_AFTER,
                 scenario_options: ScenarioOptions | None = None,
                 recordings: Iterable[int] | None = None, with_scenarios: bool = True,
-                progress: bool = False, cache: bool = True) -> ExtractResult:
+                progress: bool = False, cache: bool = True, car_following: int = 0,
+                car_following_window: int = DEFAULT_WINDOW_FRAMES,
+                car_following_seed: int = 0) -> ExtractResult:
     """Read the recordings of ``highd_dir`` one at a time and extract their cut-ins.
 
     ``cache``: use the parsed-recording cache of :func:`mil.highd.read_recording`.
+    ``car_following``: also up to this many ordinary car-following windows per recording
+    of ``car_following_window`` frames, drawn with ``car_following_seed``
+    (:mod:`mil.cutins.following`).
 
     Validation problems of all recordings are collected and raised together.
     """
@@ -59,7 +68,9 @@ def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinCriteria | None 
     folder = Path(highd_dir)
     crit = (criteria or CutinCriteria()).validate()
     problems = []
-    for name, value in (("window_before", window_before), ("window_after", window_after)):
+    for name, value in (("window_before", window_before), ("window_after", window_after),
+                        ("car_following", car_following),
+                        ("car_following_window", car_following_window)):
         if isinstance(value, bool) or not isinstance(value, int) or value < 0:
             problems.append(Problem("options", name, f"is {value!r}", "a whole number of frames >= 0"))
     if problems:
@@ -83,6 +94,7 @@ def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinCriteria | None 
     from tqdm import tqdm
 
     events, features, scenarios, errors = [], [], [], []
+    cf_events, cf_features = [], []
     n_rows = 0
     for rid in tqdm(ids, desc="extracting cut-ins", unit="rec", disable=not progress):
         try:
@@ -97,12 +109,22 @@ def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinCriteria | None 
         features.append(cutin_features(rec, ev, window_before, window_after, idx))
         if with_scenarios:
             scenarios += cutin_scenarios(rec, ev, opt, idx)
+        if car_following > 0 and car_following_window >= 2:
+            cf_ev, cf_ft = car_following_windows(rec, car_following, car_following_window,
+                                                 car_following_seed, idx)
+            cf_events.append(cf_ev)
+            cf_features.append(cf_ft)
     if errors:
         raise ValidationError(errors)
-    ev_all = pd.concat(events, ignore_index=True) if events else pd.DataFrame(columns=EVENT_COLUMNS)
-    ft_all = (pd.concat(features, ignore_index=True) if features
-              else pd.DataFrame(columns=FEATURE_COLUMNS))
-    return ExtractResult(ev_all, ft_all, scenarios, list(ids), n_rows)
+
+    def concat(parts: list[pd.DataFrame], columns) -> pd.DataFrame:
+        parts = [p for p in parts if len(p)]
+        return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=columns)
+
+    return ExtractResult(concat(events, EVENT_COLUMNS), concat(features, FEATURE_COLUMNS),
+                         scenarios, list(ids), n_rows,
+                         following_events=concat(cf_events, EVENT_COLUMNS),
+                         following_features=concat(cf_features, FEATURE_COLUMNS))
 
 
 def _move_into_place(tmp_root: Path, dest_root: Path) -> list[Path]:
@@ -131,12 +153,17 @@ def write_outputs(result: ExtractResult, out_dir: str | os.PathLike,
     tmp_out = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     tmp_scen = Path(tempfile.mkdtemp(prefix=f".{out.name}-scenarios.", dir=out.parent))
     try:
-        result.events.to_csv(tmp_out / "events.csv", index=False, float_format="%.6g",
+        events = pd.concat([d for d in (result.events, result.following_events) if len(d)]
+                           or [result.events], ignore_index=True)
+        features = pd.concat([d for d in (result.features, result.following_features)
+                              if len(d)] or [result.features], ignore_index=True)
+        events.to_csv(tmp_out / "events.csv", index=False, float_format="%.6g",
                              lineterminator="\n")
-        result.features.to_csv(tmp_out / "features.csv", index=False, float_format="%.6g",
+        features.to_csv(tmp_out / "features.csv", index=False, float_format="%.6g",
                                lineterminator="\n")
         meta = {"recordings": result.recordings, "n_events": len(result.events),
-                "n_feature_rows": len(result.features), "n_track_rows": result.n_track_rows,
+                "n_car_following": len(result.following_events),
+                "n_feature_rows": len(features), "n_track_rows": result.n_track_rows,
                 "n_scenarios": len(result.scenarios), **(settings or {})}
         (tmp_out / "extract.json").write_text(json.dumps(meta, indent=2, default=str) + "\n")
         for sc in result.scenarios:
@@ -156,8 +183,13 @@ def extract(highd_dir: str | os.PathLike, out_dir: str | os.PathLike, *,
             window_before: int = DEFAULT_WINDOW_BEFORE, window_after: int = DEFAULT_WINDOW_AFTER,
             scenario_options: ScenarioOptions | None = None,
             recordings: Iterable[int] | None = None, with_scenarios: bool = True,
-            progress: bool = False, cache: bool = True) -> ExtractResult:
+            progress: bool = False, cache: bool = True, car_following: int = 0,
+            car_following_window: int = DEFAULT_WINDOW_FRAMES,
+            car_following_seed: int = 0) -> ExtractResult:
     """Find the aggressive cut-ins of ``highd_dir`` and write them to ``out_dir``.
+
+    ``car_following`` > 0 adds up to that many ordinary car-following windows per
+    recording to events.csv / features.csv (ids ``cf_…``, :mod:`mil.cutins.following`).
 
     Writes ``out_dir/events.csv`` (one row per event), ``out_dir/features.csv`` (per frame,
     ``window_before``/``window_after`` frames around the lane change, clipped to what is
@@ -168,9 +200,13 @@ def extract(highd_dir: str | os.PathLike, out_dir: str | os.PathLike, *,
     result = find_cutins(highd_dir, criteria=crit, window_before=window_before,
                          window_after=window_after, scenario_options=scenario_options,
                          recordings=recordings, with_scenarios=with_scenarios, progress=progress,
-                         cache=cache)
+                         cache=cache, car_following=car_following,
+                         car_following_window=car_following_window,
+                         car_following_seed=car_following_seed)
     settings = {"highd_dir": str(highd_dir), "criteria": crit.as_dict(),
                 "window_before": window_before, "window_after": window_after,
+                "car_following": car_following, "car_following_window": car_following_window,
+                "car_following_seed": car_following_seed,
                 "scenario_options": asdict(scenario_options) if scenario_options else None}
     result.files = write_outputs(result, out_dir, scenarios_dir if with_scenarios else None,
                                  settings)

@@ -18,7 +18,7 @@ recording a traffic state is drawn,
 with the truck share drawn in 10-25 % (highD: 17.3 % of vehicles), a speed limit of none,
 120 or 130 km/h (highD's speedLimit -1, 33.33, 36.11), trucks 14-19 m long (highD's
 median 16.67 m), trucks allowed as the SV of
-injected cut-ins, cut-ins down to 8 m/s and measurement noise on standstill speeds.
+injected cut-ins, cut-ins down to 12 m/s and measurement noise on standstill speeds.
 """
 from __future__ import annotations
 
@@ -99,7 +99,7 @@ def traffic_config(config, lane_width_m: float,
     speed_limit = float(limits[int(rng.choice(len(limits), p=probs / probs.sum()))])
     tcfg = TrafficConfig(**base, truck_share=truck_share, **settings,
                          speed_limit_mps=None if speed_limit < 0 else speed_limit,
-                         cutin_sv_trucks=True, cutin_min_speed_mps=8.0,
+                         cutin_sv_trucks=True, cutin_min_speed_mps=12.0,
                          truck_length_m=(14.0, 19.0))
     return tcfg, {"traffic": state, "speed_limit": speed_limit,
                   "standstill_noise_mps": STANDSTILL_NOISE_MPS}

@@ -490,6 +490,10 @@ class TrafficSim:
         lc = np.flatnonzero(b["lc"])
         if len(lc) == 0:
             return
+        # Nobody steers into the next lane while (nearly) standing: the lateral move pauses
+        # below 1 m/s (else a queue in the target lane can close up beside the changer).
+        f["lc_t0"][lc[f["v"][lc] < 1.0]] += DT_S
+        self._hold_if_beside(lc, res_k, res_v)
         p = np.minimum(np.maximum((t - f["lc_t0"][lc]) / f["lc_T"][lc], 0.0), 1.0)
         f["y"][lc] = _hermite(f["lc_y0"][lc], f["lc_vy0"][lc], f["lc_y1"][lc], f["lc_T"][lc], p)
         done = lc[p >= 1.0]
@@ -523,7 +527,7 @@ class TrafficSim:
         gap = f["s"][test] - f["length"][test] / 2 - f["s"][fj] - f["length"][fj] / 2
         t_cross = f["lc_t0"][test] + f["lc_T"][test] / 2
         t_to = np.maximum(t_cross - t, 0.0)
-        v_f = np.maximum(f["v"][fj], 1.0)
+        v_f = np.maximum(f["v"][fj], 3.0)  # floor: a gap of metres at standstill
         pred = gap + (f["v"][test] - f["v"][fj]) * t_to
         bad = has & ((gap < 1.3 * v_f) | (pred < cfg.min_thw_at_crossing_s * v_f))
         bad |= own_gap < np.maximum(0.5 * f["v"][test], 5.0)
@@ -538,12 +542,37 @@ class TrafficSim:
             b["lc_committed"][r] = True  # returning; no further checks
             self.stats["lane_change_aborts"] += 1
 
+    def _hold_if_beside(self, lc: np.ndarray, res_k, res_v) -> None:
+        """Pause the lateral move of changers (cut-in PVs too) whose centre has not crossed
+        yet while a vehicle in the target lane is beside them (bodies overlapping along the
+        road, 1 m margin): a last guard against overlaps in slow, dense traffic."""
+        f, i, W = self.f, self.i, self.cfg.lane_width_m
+        r = lc
+        if len(r) == 0:
+            return
+        to, fr = i["lc_to"][r], i["lc_from"][r]
+        marking = np.minimum(to, fr) * W
+        not_crossed = np.where(to > fr, f["y"][r] < marking, f["y"][r] > marking)
+        r = r[not_crossed]
+        if len(r) == 0:
+            return
+        grp = i["dirn"][r] * 16 + i["lc_to"][r]
+        beside = np.zeros(len(r), dtype=bool)
+        for ahead in (True, False):
+            o = self._lookup(res_k, res_v, grp, f["s"][r], ahead=ahead, exclude=r)
+            oj = np.where(o >= 0, o, 0)
+            reach = (f["length"][r] + f["length"][oj]) / 2 + 1.0
+            beside |= (o >= 0) & (np.abs(f["s"][oj] - f["s"][r]) < reach)
+        f["lc_t0"][r[beside]] += DT_S
+
     def _lane_change_decisions(self, kc, res_k, res_v) -> None:
         cfg, f, i, b, t = self.cfg, self.f, self.i, self.b, self.t
         n = len(f["s"])
         n_l = cfg.lanes_per_direction
+        # No discretionary changes in crawling traffic (below 5 m/s): a change begun there
+        # and aborted could return into a gap that has closed meanwhile.
         elig = (~b["lc"] & ~b["plan"] & (f["cooldown"] <= t) & (f["lock"] <= t)
-                & (f["s"] > 30.0) & (f["s"] < cfg.road_length_m - 150.0))
+                & (f["s"] > 30.0) & (f["s"] < cfg.road_length_m - 150.0) & (f["v"] > 5.0))
         cand = np.flatnonzero(elig & (self.rng.random(n) < DT_S / 1.0))
         if len(cand) == 0:
             return
@@ -574,7 +603,7 @@ class TrafficSim:
         hf = fol >= 0
         fj = np.where(hf, fol, 0)
         gap_f = f["s"][c] - f["length"][c] / 2 - f["s"][fj] - f["length"][fj] / 2
-        v_f = np.maximum(f["v"][fj], 1.0)
+        v_f = np.maximum(f["v"][fj], 3.0)  # floor: a gap of metres at standstill
         # The follower's IDM response to the changer as its new leader.
         brake_f = self._idm(fj, c)
         pred = gap_f + (v - f["v"][fj]) * T_lat / 2
