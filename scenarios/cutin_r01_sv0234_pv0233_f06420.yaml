@@ -5,7 +5,7 @@ description: 'Aggressive cut-in (synthetic recording 1): PV 233 changes from lan
   SV braked to -1.9 m/s^2.'
 source:
   kind: synthetic
-  dataset: mil synth --recordings 1 --duration-s 900 --seed 2027 --lanes 3 (generator version 3)
+  dataset: mil synth --recordings 1 --duration-s 900 --seed 2027 --lanes 3 (generator version 4)
   recording_id: 1
   sv_id: 234
   pv_id: 233

@@ -6,7 +6,7 @@ description: 'Aggressive cut-in (synthetic recording 1): PV 242 changes from lan
   the recorded track: leader after t = 5.20 s; PV after t = 8.76 s; recorded SV after t = 9.52 s.'
 source:
   kind: synthetic
-  dataset: mil synth --recordings 1 --duration-s 900 --seed 2027 --lanes 3 (generator version 3)
+  dataset: mil synth --recordings 1 --duration-s 900 --seed 2027 --lanes 3 (generator version 4)
   recording_id: 1
   sv_id: 243
   pv_id: 242

@@ -7,7 +7,7 @@ description: 'Aggressive cut-in (synthetic recording 1): PV 642 changes from lan
   s.'
 source:
   kind: synthetic
-  dataset: mil synth --recordings 1 --duration-s 900 --seed 2027 --lanes 3 (generator version 3)
+  dataset: mil synth --recordings 1 --duration-s 900 --seed 2027 --lanes 3 (generator version 4)
   recording_id: 1
   sv_id: 644
   pv_id: 642
