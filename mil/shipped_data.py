@@ -3,10 +3,14 @@
 - ``scenarios/``: the closed-loop cut-in scenarios, from one synthetic recording with seed
   2027 (900 s, 3+3 lanes) that training never sees;
 - ``training/data/``: ``events.csv`` + ``features.csv`` (+ ``extract.json``) from recordings
-  with seed 2026.
+  with seed 2026: 12 classic recordings (the cut-ins) plus one highd-profile recording per
+  entry of :data:`TRAINING_TRAFFIC` (free, dense, congested and stop-and-go traffic, trucks
+  as SV), extracted with :data:`TRAINING_CAR_FOLLOWING` ordinary car-following windows per
+  recording besides the cut-ins.
 
-Each is exactly ``mil synth`` followed by ``mil extract`` (docs/data.md lists the commands);
-this script runs them in a temporary folder and moves the results into place.
+Each is exactly ``mil synth`` (several calls into one folder) followed by ``mil extract``
+(docs/data.md lists the commands); this script runs them in a temporary folder and moves
+the results into place.
 """
 from __future__ import annotations
 
@@ -23,13 +27,28 @@ REPO = Path(__file__).resolve().parents[1]
 
 SCENARIO_SYNTH = ["--recordings", "1", "--duration-s", "900", "--seed", "2027", "--lanes", "3"]
 TRAINING_SYNTH = ["--recordings", "12", "--duration-s", "900", "--seed", "2026", "--lanes", "3"]
+#: (traffic state, recording id) of the highd-profile training recordings, 600 s each
+TRAINING_TRAFFIC = (("free", 13), ("dense", 14), ("congested", 15), ("congested", 16),
+                    ("stop_and_go", 17), ("stop_and_go", 18))
+TRAINING_CAR_FOLLOWING = ["--car-following", "20", "--car-following-seed", "2026"]
 
 
-def _dataset(args: list[str]) -> str:
-    """Provenance text: the command and the generator version that made the recordings."""
+def training_synth_calls() -> list[list[str]]:
+    """The `mil synth` argument lists that make the training recordings, in order."""
+    calls = [TRAINING_SYNTH]
+    for state, rid in TRAINING_TRAFFIC:
+        calls.append(["--profile", "highd", "--traffic", state, "--recordings", "1",
+                      "--duration-s", "600", "--seed", "2026", "--lanes", "3",
+                      "--first-id", str(rid)])
+    return calls
+
+
+def _dataset(*calls: list[str]) -> str:
+    """Provenance text: the commands and the generator version that made the recordings."""
     from mil.synth import GENERATOR_VERSION
 
-    return f"mil synth {' '.join(args)} (generator version {GENERATOR_VERSION})"
+    return "; ".join(f"mil synth {' '.join(a)}" for a in calls) + \
+        f" (generator version {GENERATOR_VERSION})"
 
 
 def _synth(out: Path, args: list[str]) -> None:
@@ -56,15 +75,17 @@ def make_scenarios(dest: Path = REPO / "scenarios") -> None:
 def make_training(dest: Path = REPO / "training" / "data") -> None:
     with tempfile.TemporaryDirectory() as tmp:
         data, out = Path(tmp) / "highd", Path(tmp) / "out"
-        _synth(data, TRAINING_SYNTH)
-        if mil(["extract", str(data), "--out", str(out), "--no-scenarios", "--no-progress"]) != 0:
+        for args in training_synth_calls():
+            _synth(data, args)
+        if mil(["extract", str(data), "--out", str(out), "--no-scenarios", "--no-progress",
+                "--no-cache", *TRAINING_CAR_FOLLOWING]) != 0:
             raise SystemExit("mil extract failed")
         dest.mkdir(parents=True, exist_ok=True)
         for name in ("events.csv", "features.csv"):
             shutil.copy(out / name, dest / name)
         # provenance without the temporary folder's name, so reruns give the same bytes
         meta = json.loads((out / "extract.json").read_text())
-        meta["highd_dir"] = _dataset(TRAINING_SYNTH)
+        meta["highd_dir"] = _dataset(*training_synth_calls())
         (dest / "extract.json").write_text(json.dumps(meta, indent=2) + "\n")
     print(f"training data in {dest}")
 

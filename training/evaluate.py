@@ -105,6 +105,8 @@ class EvalConfig:
     checkpoints_dir: Path | None = None  # reuse <model>_seed<N>.pt found here
     progress: bool = True
     n_example_events: int = 4
+    heldout: bool = True  # also score on the held-out generator settings (training.heldout)
+    heldout_dir: Path = Path("reports/heldout")
 
 
 def acceptance_checks(models: dict) -> list[dict]:
@@ -165,6 +167,7 @@ def run_evaluation(cfg: EvalConfig) -> dict:
     all_preds: dict[str, list[list[np.ndarray]]] = {}  # model -> per seed (event statistics)
     skipped: dict[str, str] = {}
     hz = ds.horizon_s
+    net_fns: dict[str, list] = {m: [] for m in curves}
 
     for seed in cfg.seeds:
         for m in [x for x in NET_MODELS if x in cfg.models]:
@@ -184,6 +187,7 @@ def run_evaluation(cfg: EvalConfig) -> dict:
                 save_checkpoint(ckpt, ckpt_path)
             per_seed[m].append(sc)
             all_preds.setdefault(m, []).append(preds)
+            net_fns[m].append(lambda seqs, model=model, ckpt=ckpt: predict(model, ckpt, seqs))
             curves[m][seed] = ckpt.get("train_history", [])
             training[m][str(seed)] = {k: ckpt["metrics"].get(k) for k in
                                       ("epochs", "best_epoch", "best_val_rmse_mps2",
@@ -202,6 +206,16 @@ def run_evaluation(cfg: EvalConfig) -> dict:
         all_preds[m] = [preds]
         examples[m] = preds
 
+    base_fns = _baseline_functions([m for m in cfg.models if m in ("zero", "constant_accel",
+                                                                   "idm")],
+                                   baseline_info, hz)
+    subsets = _subsets(test_seqs, net_fns, base_fns, hz)
+    heldout = {}
+    if cfg.heldout:
+        from training.heldout import evaluate_heldout
+
+        heldout = evaluate_heldout(net_fns, base_fns, ds.feature_names, hz,
+                                   Path(cfg.heldout_dir), score, aggregate, cfg.progress)
     models = {m: aggregate(v, hz) for m, v in per_seed.items()}
     for m in models:
         models[m]["deterministic"] = m in BASELINES
@@ -223,6 +237,8 @@ def run_evaluation(cfg: EvalConfig) -> dict:
         "models": models,
         "skipped": skipped,
         "acceptance": acceptance_checks(models),
+        "subsets": subsets,
+        "heldout": heldout,
         "training": training,
         "train_config": {k: v for k, v in cfg.train.__dict__.items() if k not in ("model", "seed")},
         "seconds": time.perf_counter() - t_start,
@@ -249,6 +265,36 @@ def _reused_checkpoint(src: Path, ds, split):
     return model, ckpt
 
 
+def _baseline_functions(names: list[str], info: dict, hz: list[float]) -> dict:
+    """Deterministic baselines as functions of a list of sequences (IDM as fitted above)."""
+    from training import baselines as b
+
+    fns = {"zero": lambda seqs: b.zero_predict(seqs, hz),
+           "constant_accel": lambda seqs: b.constant_accel_predict(seqs, hz)}
+    if "idm" in info:
+        params = info["idm"]["params"]
+        fns["idm"] = lambda seqs: b.idm_predict(seqs, hz, params)
+    return {n: fns[n] for n in names if n in fns}
+
+
+def _subsets(test_seqs, net_fns: dict, base_fns: dict, hz: list[float]) -> dict:
+    """The test split's cut-ins and its car-following windows, scored separately."""
+    out = {}
+    parts = {"cutins": [s for s in test_seqs if not s.event_id.startswith("cf_")],
+             "car_following": [s for s in test_seqs if s.event_id.startswith("cf_")]}
+    for name, seqs in parts.items():
+        if not seqs:
+            continue
+        a = np.concatenate([s.raw["a_sv_mps2"] for s in seqs])
+        rng = float(a.max() - a.min()) or 1.0
+        per = {m: [score(fn(seqs), seqs, hz, rng) for fn in fns] for m, fns in net_fns.items()}
+        per.update({m: [score(fn(seqs), seqs, hz, rng)] for m, fn in base_fns.items()})
+        models = {m: aggregate(v, hz) for m, v in per.items()}
+        out[name] = {"n_events": len(seqs), "models": models,
+                     "acceptance": acceptance_checks(models)}
+    return out
+
+
 def _baseline_predictions(name, train_seqs, test_seqs, hz, cfg, info, skipped):
     from training import baselines as b
 
@@ -271,8 +317,20 @@ def _baseline_predictions(name, train_seqs, test_seqs, hz, cfg, info, skipped):
 
 
 def format_table(metrics: dict) -> str:
-    """Plain-text comparison table (the study's Table style) for the terminal."""
-    keys = [k for k in ("0.04", "0.2", "1.0", "2.0", "3.0")
+    """Plain-text comparison tables: the test split, its subsets, each held-out condition."""
+    parts = [_format_one(metrics)]
+    for name, sub in metrics.get("subsets", {}).items():
+        parts.append(f"\n== test split, {name} only ({sub['n_events']} events)\n" +
+                     _format_one({**sub, "skipped": {}, "measured_range_mps2": 1.0}))
+    for name, h in metrics.get("heldout", {}).items():
+        head = f"\n== held-out {name}: {h['text']} ({h['n_events']} events"
+        head += f", {h.get('n_car_following', 0)} car following)\n"
+        parts.append(head + (_format_one({**h, "skipped": {}, "measured_range_mps2": 1.0}) if h["models"] else "no events"))
+    return "\n".join(parts)
+
+
+def _format_one(metrics: dict) -> str:
+    keys = [k for k in ("0.04", "0.2", "0.5", "1.0", "2.0", "3.0")
             if k in next(iter(metrics["models"].values()))["rmse_by_horizon_s"]]
     head = f"{'model':<16}{'RMSE m/s²':>18}{'MAE m/s²':>16}{'accuracy %':>18}" + \
         "".join(f"{'@' + k + 's':>9}" for k in keys)

@@ -1,6 +1,8 @@
 """`mil evaluate`: LSTM vs ANN vs MPC vs baselines on held-out events, over seeds."""
 from __future__ import annotations
 
+import argparse
+
 from mil.commands.train import add_training_arguments, train_config
 
 HELP = "compare the predictors on held-out events (metrics.json + HTML report)"
@@ -13,6 +15,11 @@ def add_arguments(parser) -> None:
     parser.add_argument("--model", default="all",
                         help="comma-separated subset of lstm,ann,mpc,zero,constant_accel,idm")
     add_training_arguments(parser)
+    parser.add_argument("--heldout", action=argparse.BooleanOptionalAction, default=True,
+                        help="also score on the held-out generator settings (training.heldout; "
+                             "built on first use, a few minutes) (default: %(default)s)")
+    parser.add_argument("--heldout-dir", default="reports/heldout", metavar="DIR",
+                        help="where the held-out sets are built and kept (default: %(default)s)")
     parser.add_argument("--checkpoints", default=None, metavar="DIR",
                         help="reuse <model>_seed<N>.pt from here instead of training")
 
@@ -34,6 +41,7 @@ def run(args) -> int:
         features=args.features, split_by=args.split,
         train=train_config(args),
         checkpoints_dir=Path(args.checkpoints) if args.checkpoints else None,
+        heldout=args.heldout, heldout_dir=Path(args.heldout_dir),
         progress=not args.no_progress)
     metrics = run_evaluation(cfg)
     print(format_table(metrics))
