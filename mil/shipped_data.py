@@ -27,7 +27,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 SCENARIO_SYNTH = ["--recordings", "1", "--duration-s", "900", "--seed", "2027", "--lanes", "3"]
 TRAINING_SYNTH = ["--recordings", "12", "--duration-s", "900", "--seed", "2026", "--lanes", "3"]
-#: (traffic state, recording id) of the highd-profile training recordings, 600 s each
+#: (traffic state, recording id) of the highd-profile training recordings, 240 s each
 TRAINING_TRAFFIC = (("free", 13), ("dense", 14), ("congested", 15), ("congested", 16),
                     ("stop_and_go", 17), ("stop_and_go", 18))
 TRAINING_CAR_FOLLOWING = ["--car-following", "20", "--car-following-seed", "2026"]
@@ -38,7 +38,7 @@ def training_synth_calls() -> list[list[str]]:
     calls = [TRAINING_SYNTH]
     for state, rid in TRAINING_TRAFFIC:
         calls.append(["--profile", "highd", "--traffic", state, "--recordings", "1",
-                      "--duration-s", "600", "--seed", "2026", "--lanes", "3",
+                      "--duration-s", "240", "--seed", "2026", "--lanes", "3",
                       "--first-id", str(rid)])
     return calls
 
@@ -54,6 +54,35 @@ def _dataset(*calls: list[str]) -> str:
 def _synth(out: Path, args: list[str]) -> None:
     if mil(["synth", "--out", str(out), *args, "--no-progress"]) != 0:
         raise SystemExit("mil synth failed")
+
+
+def _synth_in_parallel(out: Path, calls: list[list[str]]) -> None:
+    """The first call and the others, as two processes at once, into one folder.
+
+    Each recording depends only on (seed, id), so this writes what the calls one after
+    another would; the second group goes to a side folder whose recordings and ground
+    truth are then merged in.
+    """
+    import subprocess
+
+    import pandas as pd
+
+    side = out.with_name(out.name + "_b")
+    groups = [(out, [calls[0]]), (side, calls[1:])]
+    script = ("import sys; from mil.cli import main\n"
+              "for a in sys.argv[2:]: assert main(['synth', '--out', sys.argv[1], "
+              "*a.split(' '), '--no-progress']) == 0")
+    procs = [subprocess.Popen([sys.executable, "-c", script, str(folder),
+                               *[" ".join(a) for a in group]]) for folder, group in groups]
+    if any(p.wait() != 0 for p in procs):
+        raise SystemExit("mil synth failed")
+    for name in ("injected_cutins.csv", "injected_cutins_rejected.csv"):
+        merged = pd.concat([pd.read_csv(out / name), pd.read_csv(side / name)],
+                           ignore_index=True)
+        merged.to_csv(out / name, index=False, lineterminator="\n")
+    for p in side.glob("*_*.csv"):
+        if not p.name.startswith("injected_"):
+            shutil.move(str(p), out / p.name)
 
 
 def make_scenarios(dest: Path = REPO / "scenarios") -> None:
@@ -75,8 +104,7 @@ def make_scenarios(dest: Path = REPO / "scenarios") -> None:
 def make_training(dest: Path = REPO / "training" / "data") -> None:
     with tempfile.TemporaryDirectory() as tmp:
         data, out = Path(tmp) / "highd", Path(tmp) / "out"
-        for args in training_synth_calls():
-            _synth(data, args)
+        _synth_in_parallel(data, training_synth_calls())
         if mil(["extract", str(data), "--out", str(out), "--no-scenarios", "--no-progress",
                 "--no-cache", *TRAINING_CAR_FOLLOWING]) != 0:
             raise SystemExit("mil extract failed")

@@ -1,6 +1,7 @@
 """mil synth: realistic highD-format output, the injected cut-ins hold, CLI behaviour."""
 from __future__ import annotations
 
+import dataclasses
 import filecmp
 from pathlib import Path
 
@@ -221,6 +222,9 @@ def test_cli_writes_recordings_and_ground_truth(tmp_path, capsys):
     ("--flow-vph", "50000", "--flow-vph"),
     ("--seed", "-3", "--seed"),
     ("--truck-share", "1.5", "--truck-share"),
+    ("--profile", "real", "--profile"),
+    ("--traffic", "jam", "--traffic"),
+    ("--drivers", "reckless", "--drivers"),
 ])
 def test_cli_bad_option_exits_2_and_writes_nothing(tmp_path, capsys, option, value, field):
     out = tmp_path / "never"
@@ -246,3 +250,32 @@ def test_cli_unparseable_option_exits_2(tmp_path, capsys):
     assert info.value.code == 2
     assert "--recordings" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+def test_highd_profile_draws_states_limits_and_trucks_as_sv(tmp_path):
+    cfg = SynthConfig(duration_s=60.0, seed=11, profile="highd", traffic="dense",
+                      cutin_rate_per_h=300.0)
+    rec = generate_recording(1, cfg)
+    assert rec.stats["traffic"] == "dense"
+    assert rec.recording_meta["speed_limit"] in (-1.0, 33.33, 36.11)
+    trucks = rec.tracks_meta.loc[rec.tracks_meta.vehicle_class == "Truck", "width"]
+    assert len(trucks) and trucks.between(14.0, 19.0).all()
+    # the same seed and options give the same recording; another drivers set another one
+    again = generate_recording(1, cfg)
+    pd.testing.assert_frame_equal(rec.tracks, again.tracks)
+    other = generate_recording(1, dataclasses.replace(cfg, drivers="sporty"))
+    assert not other.tracks.shape == rec.tracks.shape or not other.tracks.equals(rec.tracks)
+
+
+def test_stats_prints_synthetic_quantiles_beside_real_highd(capsys):
+    assert main(["synth", "--stats", str(FIXTURE)]) == 0
+    out = capsys.readouterr().out
+    assert "| minTHW, s |" in out and "0.44 / 0.82 / 1.32 / 2.46 / 6.33" in out
+    assert "synthetic (1 recordings)" in out
+    rows = [line for line in out.splitlines() if line.startswith("| ")]
+    assert len(rows) == 15  # header + 14 quantities
+
+
+def test_stats_of_a_folder_without_recordings_is_bad_input(tmp_path, capsys):
+    assert main(["synth", "--stats", str(tmp_path)]) == 2
+    assert "no highD recordings found" in capsys.readouterr().err
