@@ -56,33 +56,49 @@ def _synth(out: Path, args: list[str]) -> None:
         raise SystemExit("mil synth failed")
 
 
-def _synth_in_parallel(out: Path, calls: list[list[str]]) -> None:
-    """The first call and the others, as two processes at once, into one folder.
+def _synth_in_parallel(out: Path, calls: list[list[str]], jobs: int = 6) -> None:
+    """Run the `mil synth` calls as separate processes (``jobs`` at once) into one folder.
 
     Each recording depends only on (seed, id), so this writes what the calls one after
-    another would; the second group goes to a side folder whose recordings and ground
-    truth are then merged in.
+    another would: every call writes to its own side folder, whose recordings and ground
+    truth are then merged into ``out``.
     """
     import subprocess
 
     import pandas as pd
 
-    side = out.with_name(out.name + "_b")
-    groups = [(out, [calls[0]]), (side, calls[1:])]
     script = ("import sys; from mil.cli import main\n"
-              "for a in sys.argv[2:]: assert main(['synth', '--out', sys.argv[1], "
-              "*a.split(' '), '--no-progress']) == 0")
-    procs = [subprocess.Popen([sys.executable, "-c", script, str(folder),
-                               *[" ".join(a) for a in group]]) for folder, group in groups]
-    if any(p.wait() != 0 for p in procs):
+              "sys.exit(main(['synth', '--out', sys.argv[1], *sys.argv[2:], '--no-progress']))")
+    sides = [out.with_name(f"{out.name}_{k}") for k in range(len(calls))]
+    running: list[subprocess.Popen] = []
+    for side, args in zip(sides, calls, strict=True):
+        while len([p for p in running if p.poll() is None]) >= jobs:
+            running[[p.poll() is None for p in running].index(True)].wait()
+        running.append(subprocess.Popen([sys.executable, "-c", script, str(side), *args]))
+    if any(p.wait() != 0 for p in running):
         raise SystemExit("mil synth failed")
+    out.mkdir(parents=True, exist_ok=True)
     for name in ("injected_cutins.csv", "injected_cutins_rejected.csv"):
-        merged = pd.concat([pd.read_csv(out / name), pd.read_csv(side / name)],
-                           ignore_index=True)
+        parts = [pd.read_csv(side / name) for side in sides]
+        merged = pd.concat([p for p in parts if len(p)] or parts[:1], ignore_index=True)
+        merged = merged.sort_values(["recording_id", "lane_change_frame", "sv_id"])
         merged.to_csv(out / name, index=False, lineterminator="\n")
-    for p in side.glob("*_*.csv"):
-        if not p.name.startswith("injected_"):
-            shutil.move(str(p), out / p.name)
+    for side in sides:
+        for p in side.glob("*_*.csv"):
+            if not p.name.startswith("injected_"):
+                shutil.move(str(p), out / p.name)
+
+
+def training_synth_jobs() -> list[list[str]]:
+    """:func:`training_synth_calls` cut into one call per three classic recordings (the
+    same recordings: recording i depends only on (seed, i))."""
+    first, *rest = training_synth_calls()
+    n = int(first[first.index("--recordings") + 1])
+    base = [a for k, a in enumerate(first) if k not in (first.index("--recordings"),
+                                                         first.index("--recordings") + 1)]
+    chunks = [[*base, "--recordings", str(min(3, n - i)), "--first-id", str(i + 1)]
+              for i in range(0, n, 3)]
+    return chunks + rest
 
 
 def make_scenarios(dest: Path = REPO / "scenarios") -> None:
@@ -104,7 +120,7 @@ def make_scenarios(dest: Path = REPO / "scenarios") -> None:
 def make_training(dest: Path = REPO / "training" / "data") -> None:
     with tempfile.TemporaryDirectory() as tmp:
         data, out = Path(tmp) / "highd", Path(tmp) / "out"
-        _synth_in_parallel(data, training_synth_calls())
+        _synth_in_parallel(data, training_synth_jobs())
         if mil(["extract", str(data), "--out", str(out), "--no-scenarios", "--no-progress",
                 "--no-cache", *TRAINING_CAR_FOLLOWING]) != 0:
             raise SystemExit("mil extract failed")

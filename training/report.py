@@ -209,6 +209,23 @@ def _acceptance(metrics: dict) -> str:
     return "<ul>" + "".join(items) + "</ul>"
 
 
+def _condition_tables(metrics: dict) -> str:
+    """The test split's subsets and every held-out condition: a table each, with checks."""
+    e = html.escape
+    parts = []
+    blocks = [(f"Test split, {name} only", sub) for name, sub in metrics.get("subsets", {}).items()]
+    blocks += [(f"Held-out {name}: {h['text']}", h) for name, h in
+               metrics.get("heldout", {}).items()]
+    for title, block in blocks:
+        parts.append(f"<h3>{e(title)} ({block['n_events']} events)</h3>")
+        if not block["models"]:
+            parts.append("<p>no events</p>")
+            continue
+        parts.append(_table(block))
+        parts.append(_acceptance({"acceptance": block["acceptance"], "skipped": {}}))
+    return "".join(parts)
+
+
 def _training_table(metrics: dict) -> str:
     e = html.escape
     rows = []
@@ -238,7 +255,7 @@ def write_report(path: Path, metrics: dict, curves: dict, test_seqs: list[EventS
                    ("" if metrics.get("zero_predictor_accuracy_pct") is None else
                     f"; the zero predictor scores {metrics['zero_predictor_accuracy_pct']:.1f} %")),
         table=_table(metrics) + _event_table(metrics),
-        acceptance=_acceptance(metrics),
+        acceptance=_acceptance(metrics) + _condition_tables(metrics),
         horizon_figure=_horizon_figure(metrics),
         curves=_curve_figures(curves),
         examples=_example_figures(test_seqs, examples, metrics["horizon_s"], n_events, 0.04),

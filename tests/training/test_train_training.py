@@ -108,7 +108,7 @@ def test_cli_train_and_evaluate(toy_dir, tmp_path, capsys):
     ev = tmp_path / "eval"
     rc = main(["evaluate", "--data", str(toy_dir), "--out", str(ev), "--seeds", "0,1",
                "--model", "lstm,zero,constant_accel,idm,mpc", "--lr", "1e-3", "--max-epochs", "2",
-               "--no-progress"])
+               "--no-progress", "--no-heldout"])
     assert rc == 0
     metrics = json.loads((ev / "metrics.json").read_text())
     assert {"split", "seeds", "data_hash", "models"} <= set(metrics)
@@ -125,6 +125,7 @@ def test_cli_train_and_evaluate(toy_dir, tmp_path, capsys):
     lo, hi = st["models"]["lstm"]["rmse_ci95"]
     assert lo <= st["models"]["lstm"]["rmse"] <= hi
     assert metrics["zero_predictor_accuracy_pct"] == metrics["models"]["zero"]["accuracy_pct"]["mean"]
+    assert metrics["heldout"] == {} and metrics["subsets"]["cutins"]["n_events"] > 0
     page = (ev / "index.html").read_text()
     assert "held-out events (bootstrap" in page and "the zero predictor scores" in page
     assert "<svg" in page and "http" not in page.replace("http://www.w3.org/2000/svg", "")
@@ -167,3 +168,28 @@ def test_cli_nan_features_is_a_clear_error(toy_dir, tmp_path, capsys):
     err = capsys.readouterr().err
     assert "features.csv: v_sv_mps (line 5)" in err and "Traceback" not in err
     assert not (tmp_path / "o").exists()  # nothing written
+
+
+def test_evaluate_scores_each_heldout_condition_in_its_own_table(toy_dir, tmp_path, capsys,
+                                                               monkeypatch):
+    """A held-out set from other generator settings is built, scored, and tabled apart."""
+    from training import heldout
+
+    tiny = heldout.Condition("tiny_2lanes", ("--lanes", "2", "--seed", "9", "--recordings", "1",
+                                             "--duration-s", "60", "--cutin-rate", "600"),
+                             car_following=5, text="a tiny classic 2+2 recording")
+    monkeypatch.setattr(heldout, "CONDITIONS", (tiny,))
+    hd = tmp_path / "heldout"
+    rc = main(["evaluate", "--data", str(toy_dir), "--out", str(tmp_path / "ev"), "--seeds", "0",
+               "--model", "lstm,zero,constant_accel", "--lr", "1e-3", "--max-epochs", "2",
+               "--no-progress", "--heldout-dir", str(hd)])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "== held-out tiny_2lanes: a tiny classic 2+2 recording" in out
+    metrics = json.loads((tmp_path / "ev" / "metrics.json").read_text())
+    h = metrics["heldout"]["tiny_2lanes"]
+    assert h["n_events"] >= 1 and set(h["models"]) == {"lstm", "zero", "constant_accel"}
+    assert [c["check"].split(": ")[1] for c in h["acceptance"]] == [
+        "lstm < persistence at every horizon >= 1 s", "lstm <= 1.1 x persistence at every horizon"]
+    assert (hd / "tiny_2lanes" / "heldout.json").is_file()
+    assert "Held-out tiny_2lanes" in (tmp_path / "ev" / "index.html").read_text()
