@@ -139,3 +139,17 @@ def test_bad_inputs_raise():
         plant.step(0.0, 0.04, None, (float("nan"), 1.0, 4.0, True))
     with pytest.raises(ValueError, match="v0_mps"):
         Plant(v0_mps=-1.0)
+
+
+def test_standstill_noise_in_the_initial_speed_starts_at_rest():
+    """A recorded standstill speed of -0.09 m/s (real highD noise) starts the plant at 0;
+    the bound is the one the other cores use."""
+    from fmus.controller.controller_core import SPEED_TOLERANCE_MPS as controller_tol
+    from fmus.plant.plant_core import SPEED_TOLERANCE_MPS as plant_tol
+    from fmus.predictor.predictor_core import SPEED_TOLERANCE_MPS as predictor_tol
+
+    assert plant_tol == controller_tol == predictor_tol == 0.5
+    plant = Plant(v0_mps=-0.09)
+    assert plant.v_mps == 0.0
+    plant.step(-1.0, 0.04)
+    assert plant.v_mps == 0.0
