@@ -240,3 +240,38 @@ def test_predictor_fmu_equals_the_training_framework(tmp_path):
             assert np.max(np.abs(fmu_grid - y[k, grid_idx])) <= 1e-5, k
     finally:
         fmu.close()
+
+
+def test_predictor_fmu_reports_the_domain_and_falls_back_to_persistence(tmp_path):
+    """in_domain / domain_weight outputs follow the core; far outside, persistence."""
+    import json
+
+    res = write_random_resources(tmp_path / "res", hidden=16, head_units=8, seed=2)
+    meta = json.loads((res / "meta.json").read_text())
+    n = len(meta["features"])
+    i_v = meta["features"].index("v_sv_mps")
+    lo, hi = [-1e9] * n, [1e9] * n
+    lo[i_v], hi[i_v] = 20.0, 40.0
+    meta["domain"] = {"min": lo, "max": hi, "margin": [2.0] * n}
+    (res / "meta.json").write_text(json.dumps(meta))
+    [result] = build_all_results(tmp_path / "out", predictor_resources=res,
+                                 names=["predictor"])
+    fmu = FmuRunner(result.path, "pred_domain").initialize()
+    raw = {"x_sv_m": 0.0, "v_sv_mps": 30.0, "a_sv_mps2": -0.4, "x_pv_m": 30.0,
+           "v_pv_mps": 29.0, "d_m": 25.0}
+    try:
+        fmu.set(**raw)
+        fmu.step(DT)
+        got = fmu.get("in_domain", "domain_weight")
+        assert got["in_domain"] and got["domain_weight"] == 1.0
+        fmu.set(v_sv_mps=19.0)  # half a margin below the envelope
+        fmu.step(DT)
+        got = fmu.get("in_domain", "domain_weight")
+        assert not got["in_domain"] and abs(got["domain_weight"] - 0.5) < 1e-9
+        fmu.set(v_sv_mps=5.0)  # far below: persistence
+        fmu.step(DT)
+        got = fmu.get("in_domain", "domain_weight", "a_pred_10", "a_pred_30")
+        assert got["domain_weight"] == 0.0
+        assert abs(got["a_pred_10"] + 0.4) < 1e-9 and abs(got["a_pred_30"] + 0.4) < 1e-9
+    finally:
+        fmu.close()
