@@ -109,15 +109,18 @@ class _PredictorCore:
         self.inputs.update({k: v for k, v in params.items() if k in self.inputs})
         self.next = 0.0
         self.pred = np.zeros(self.N_PRED)
+        self.in_domain, self.domain_weight = True, 1.0
 
     def outputs(self) -> dict:
-        out = {"a_pred_next": self.next}
+        out = {"a_pred_next": self.next, "in_domain": self.in_domain,
+               "domain_weight": self.domain_weight}
         out.update({f"a_pred_{k}": float(self.pred[k - 1]) for k in range(1, self.N_PRED + 1)})
         return out
 
     def do_step(self, _t: float, _h: float) -> None:
         p = self.core.step(dict(self.inputs))
         self.next = float(p[0])
+        self.in_domain, self.domain_weight = self.core.in_domain, self.core.domain_weight
         self.pred = (p[self.index] if self.index is not None
                      else np.interp(self.grid, self.h_sorted, p[self.order]))
 
