@@ -8,17 +8,25 @@ pythonfmu FMU in one process shares one interpreter and one ``sys.modules``:
     <name>_core.py      the pure core (flat import inside the FMU)
     lstm/               predictor only: weights.npz + meta.json
 
-The hash covers every staged file, the predictor's resources, this file and the pythonfmu
-version; an FMU whose hash matches the ``<name>.fmu.sha256`` next to it is reused. Works
-offline (pythonfmu ships its binaries). Nothing here imports ``mil``.
+The content hash covers every staged file, the predictor's resources, this file and the
+pythonfmu version; an FMU whose content hash matches the ``<name>.fmu.sha256`` next to it is
+reused. Builds are reproducible: the same sources give a byte-identical ``.fmu`` (the
+archive's entries are sorted and carry a fixed timestamp and mode, the model description's
+GUID is derived from the content hash and its generation time is left out), so the file's
+SHA-256 (:attr:`BuildResult.sha256`, what ``mil build`` prints and the report shows)
+identifies the sources. Works offline (pythonfmu ships its binaries). Nothing here imports
+``mil``.
 """
 from __future__ import annotations
 
 import hashlib
 import os
+import re
 import shutil
 import sys
 import tempfile
+import uuid
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -38,8 +46,15 @@ FMI_OPTIONS = {
 }
 
 
+#: Timestamp of every archive entry (the earliest a zip can store): reproducible builds.
+ZIP_DATE_TIME = (1980, 1, 1, 0, 0, 0)
+ZIP_FILE_MODE = 0o100644  # a regular file, rw-r--r--
+
+
 @dataclass
-class FmuSpec:
+class FmuSources:
+    """What goes into one FMU: staged file names and the folders copied beside them."""
+
     name: str
     sources: dict[str, Path]  # staged file name -> source
     data_dirs: dict[str, Path] = field(default_factory=dict)  # staged folder -> source folder
@@ -51,13 +66,16 @@ class FmuSpec:
 
 @dataclass
 class BuildResult:
+    """One FMU of a build: where it is, whether it was rebuilt, its two hashes."""
+
     name: str
     path: Path
     rebuilt: bool
-    digest: str
+    digest: str  # content hash of the sources (the cache key)
+    sha256: str  # SHA-256 of the .fmu file (what the report shows)
 
 
-def fmu_specs(predictor_resources: str | Path | None = None) -> dict[str, FmuSpec]:
+def fmu_sources(predictor_resources: str | Path | None = None) -> dict[str, FmuSources]:
     """What goes into each FMU."""
     resources = Path(predictor_resources or DEFAULT_PREDICTOR_RESOURCES)
     base = HERE / "fmi_base.py"
@@ -68,7 +86,7 @@ def fmu_specs(predictor_resources: str | Path | None = None) -> dict[str, FmuSpe
             f"mil_{name}_fmi.py": base,
             f"{name}_core.py": HERE / name / f"{name}_core.py",
         }
-        specs[name] = FmuSpec(name, sources)
+        specs[name] = FmuSources(name, sources)
     specs["predictor"].data_dirs["lstm"] = resources
     return specs
 
@@ -79,7 +97,7 @@ def _pythonfmu_version() -> str:
     return str(__version__)
 
 
-def content_hash(spec: FmuSpec) -> str:
+def content_hash(spec: FmuSources) -> str:
     """SHA-256 of everything that ends up in (or shapes) the FMU."""
     h = hashlib.sha256()
     h.update(f"pythonfmu {_pythonfmu_version()}\n".encode())
@@ -94,7 +112,7 @@ def content_hash(spec: FmuSpec) -> str:
     return h.hexdigest()
 
 
-def _check_inputs(spec: FmuSpec) -> None:
+def _check_inputs(spec: FmuSources) -> None:
     for src in spec.sources.values():
         if not src.is_file():
             raise FileNotFoundError(f"FMU {spec.name!r}: source file missing: {src}")
@@ -107,7 +125,7 @@ def _check_inputs(spec: FmuSpec) -> None:
                 "at a folder with weights.npz + meta.json)")
 
 
-def build_fmu(spec: FmuSpec, out_dir: str | Path, force: bool = False) -> BuildResult:
+def build_fmu(spec: FmuSources, out_dir: str | Path, force: bool = False) -> BuildResult:
     """Build one FMU into ``out_dir/<name>.fmu`` unless an up-to-date one is there."""
     _check_inputs(spec)
     out = Path(out_dir)
@@ -117,7 +135,7 @@ def build_fmu(spec: FmuSpec, out_dir: str | Path, force: bool = False) -> BuildR
     digest = content_hash(spec)
     if not force and target.is_file() and stamp.is_file() \
             and stamp.read_text().strip() == digest:
-        return BuildResult(spec.name, target, False, digest)
+        return BuildResult(spec.name, target, False, digest, file_sha256(target))
 
     from pythonfmu import FmuBuilder
 
@@ -149,9 +167,47 @@ def build_fmu(spec: FmuSpec, out_dir: str | Path, force: bool = False) -> BuildR
             for m in modules:
                 sys.modules.pop(m, None)
             sys.modules.update(saved_modules)
+        _normalise_archive(partial, digest)
         os.replace(partial, target)
     stamp.write_text(digest + "\n")
-    return BuildResult(spec.name, target, True, digest)
+    return BuildResult(spec.name, target, True, digest, file_sha256(target))
+
+
+def file_sha256(path: str | Path) -> str:
+    """SHA-256 of a file's bytes."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _normalise_archive(path: Path, digest: str) -> None:
+    """Rewrite pythonfmu's archive so that the same sources give the same bytes.
+
+    pythonfmu writes entries in file-system order with their modification times, a random
+    GUID (uuid1) and the build time into the model description; here the entries are sorted,
+    dated :data:`ZIP_DATE_TIME` with mode :data:`ZIP_FILE_MODE`, the GUID is derived from the
+    content hash and the optional ``generationDateAndTime`` attribute is dropped.
+    """
+    with zipfile.ZipFile(path) as z:
+        entries = [(info, z.read(info)) for info in z.infolist() if not info.is_dir()]
+    guid = "{" + str(uuid.UUID(digest[:32])) + "}"
+    normalised = []
+    for info, data in sorted(entries, key=lambda e: e[0].filename):
+        if info.filename == "modelDescription.xml":
+            text = data.decode("utf-8")
+            text = re.sub(r'guid="[^"]*"', f'guid="{guid}"', text, count=1)
+            text = re.sub(r'\s*generationDateAndTime="[^"]*"', "", text, count=1)
+            data = text.encode("utf-8")
+        fixed = zipfile.ZipInfo(info.filename, date_time=ZIP_DATE_TIME)
+        fixed.compress_type = info.compress_type
+        fixed.external_attr = ZIP_FILE_MODE << 16
+        fixed.create_system = 3  # Unix, whatever the host: the mode bits are read as Unix
+        normalised.append((fixed, data))
+    with zipfile.ZipFile(path, "w") as z:
+        for info, data in normalised:
+            z.writestr(info, data)
 
 
 def build_all_results(out_dir: str | Path | None = None, force: bool = False,
@@ -159,7 +215,7 @@ def build_all_results(out_dir: str | Path | None = None, force: bool = False,
                       names: tuple[str, ...] | list[str] = FMU_NAMES) -> list[BuildResult]:
     """Build (or reuse) the named FMUs; returns what was built and what was reused."""
     out = Path(out_dir) if out_dir is not None else DEFAULT_OUT_DIR
-    specs = fmu_specs(predictor_resources)
+    specs = fmu_sources(predictor_resources)
     unknown = [n for n in names if n not in specs]
     if unknown:
         raise ValueError(f"unknown FMU name(s) {unknown}; expected some of {list(FMU_NAMES)}")

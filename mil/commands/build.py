@@ -46,5 +46,5 @@ def run(args) -> int:
         raise InputError(str(exc)) from None
     for r in results:
         what = "built " if r.rebuilt else "reused"
-        print(f"{what} {r.name:<10} {r.path}  (sha256 {r.digest[:12]})")
+        print(f"{what} {r.name:<10} {r.path}  sha256 {r.sha256}")
     return 0

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import atexit
 import ctypes
-import hashlib
 import shutil
 import tempfile
 from pathlib import Path
 
+from fmus.build import file_sha256
 from mil.errors import InputError
 from mil.sim.wiring import FmuInterface
 
@@ -16,14 +16,6 @@ FMI_STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 
 _EXTRACT_ROOT: Path | None = None
 _LOADED: dict[str, _LoadedFmu] = {}
-
-
-def file_sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 def _cleanup_extracted() -> None:

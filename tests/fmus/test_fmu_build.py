@@ -1,6 +1,7 @@
 """Build: model descriptions valid by fmpy's validator, content-hash cache, CLI."""
 from __future__ import annotations
 
+import hashlib
 import shutil
 import zipfile
 
@@ -102,3 +103,23 @@ def test_mil_build_command(tmp_path, capsys, predictor_resources):
     assert main(["build", "--out", str(out), "--predictor-resources",
                  str(tmp_path / "missing")]) == 2
     assert "weights.npz" in capsys.readouterr().err
+
+
+def test_two_forced_builds_give_byte_identical_fmus(tmp_path, capsys, predictor_resources):
+    out = tmp_path / "fmus"
+    args = ["build", "--force", "--out", str(out), "--predictor-resources",
+            str(predictor_resources)]
+    assert main(args) == 0
+    first = {p.name: p.read_bytes() for p in out.glob("*.fmu")}
+    printed = capsys.readouterr().out
+    assert main(args) == 0
+    second = {p.name: p.read_bytes() for p in out.glob("*.fmu")}
+    assert capsys.readouterr().out == printed  # the same SHA-256 printed
+    assert sorted(first) == ["controller.fmu", "plant.fmu", "predictor.fmu"]
+    assert first == second
+    for name, data in first.items():  # what is printed is the file's SHA-256
+        assert f"sha256 {hashlib.sha256(data).hexdigest()}" in printed, name
+    with zipfile.ZipFile(out / "plant.fmu") as zf:
+        names = zf.namelist()
+        assert names == sorted(names)
+        assert {i.date_time for i in zf.infolist()} == {(1980, 1, 1, 0, 0, 0)}
