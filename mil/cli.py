@@ -1,4 +1,4 @@
-"""The ``mil`` command. Thin: each subcommand is one library call.
+"""The ``mil`` command: each subcommand is one library call.
 
 Subcommands live in ``mil/commands/<name>.py``; each module defines ``HELP`` (one line),
 ``add_arguments(parser)`` and ``run(args) -> int``. Heavy imports (torch, casadi, fmpy)
@@ -14,20 +14,48 @@ from mil.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, MilError, printable
 
 COMMANDS = ("synth", "extract", "build", "run", "train", "evaluate")
 
+DESCRIPTION = """\
+Model-in-the-loop verification of adaptive cruise control under aggressive highway cut-ins.
+
+The pipeline, one command a stage:
+  mil synth     write synthetic highD-format recordings (or bring real highD data)
+  mil extract   detect cut-ins and write one YAML scenario each (+ training data)
+  mil build     build the plant, LSTM predictor and MPC controller FMUs (FMI 2.0)
+  mil run       simulate scenarios under systems of FMUs and write the verification report
+  mil train     train the LSTM (or ANN) predictor and export its weights for the FMU
+  mil evaluate  compare the predictors on held-out cut-ins
+
+Exit codes: 0 passed, 1 a requirement failed, 2 bad input, 3 a run errored,
+130 interrupted. `mil COMMAND --help` lists each command's options and their defaults."""
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Shows every option's default, unless its help already says what the default is."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, argparse.SUPPRESS):
+            return text
+        return f"{text} (default: %(default)s)" if text else "(default: %(default)s)"
+
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="mil", description=__doc__.splitlines()[0])
+    """The ``mil`` argument parser with every subcommand of :data:`COMMANDS`."""
+    parser = argparse.ArgumentParser(prog="mil", description=DESCRIPTION,
+                                     formatter_class=HelpFormatter)
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
         module = importlib.import_module(f"mil.commands.{name}")
-        p = sub.add_parser(name, help=module.HELP, description=module.HELP)
+        p = sub.add_parser(name, help=module.HELP, description=module.HELP,
+                           formatter_class=HelpFormatter)
         module.add_arguments(p)
         p.set_defaults(_run=module.run)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``mil`` with ``argv`` (default: the command line); returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -77,10 +77,5 @@ class InputError(MilError):
         self.file, self.field = file, field
         where = ": ".join(_printable(x, 300) for x in (file, field) if x)
         message = _printable(message, 600)
+        self.message = message
         super().__init__(f"{where}: {message}" if where else message)
-
-
-class SimulationError(MilError):
-    """A co-simulation could not go on (FMU error status, NaN output, ...)."""
-
-    exit_code = EXIT_ERROR

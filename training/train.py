@@ -94,14 +94,122 @@ def _evaluate_loss(model, x, y, m, device) -> float:
                               torch.from_numpy(m).to(device)))
 
 
-def train_model(dataset: Dataset, split: Split, config: TrainConfig,
-                progress: bool = True) -> TrainResult:
-    """Train one model with one seed; returns the best-validation model and checkpoint."""
+class _StopProgress:
+    """Progress bar towards early stopping, not towards ``max_epochs``.
+
+    It fills with the epochs since the last validation improvement and empties when the
+    validation loss improves, so a full bar is where training stops; the epoch count, the
+    losses and the best epoch are shown beside it. No ETA: the end is not known in advance.
+    """
+
+    def __init__(self, config: TrainConfig, enabled: bool):
+        self.config, self.bar = config, None
+        if enabled:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=config.patience, leave=False,
+                            desc=f"train {config.model} seed {config.seed}",
+                            bar_format="{desc}: {bar} {n}/{total} epochs without validation "
+                                       "improvement{postfix}")
+
+    def update(self, epoch: int, bad_epochs: int, entry: dict, best_epoch: int) -> None:
+        if self.bar is None:
+            return
+        self.bar.n = bad_epochs
+        self.bar.set_postfix(ordered_dict={"epoch": f"{epoch}/{self.config.max_epochs}",
+                                           "train": f"{entry['train_rmse_mps2']:.3f}",
+                                           "val": f"{entry['val_rmse_mps2']:.3f}",
+                                           "best": best_epoch})
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+@dataclass
+class _Data:
+    """Normalised training and validation arrays (sequence, frame, feature/horizon)."""
+
+    x_tr: np.ndarray
+    y_tr: np.ndarray
+    m_tr: np.ndarray
+    x_va: np.ndarray
+    y_va: np.ndarray
+    m_va: np.ndarray
+    lengths: np.ndarray
+    crop_max: int
+    t_std: float
+
+
+def _check_config(config: TrainConfig) -> None:
     if config.model not in ("lstm", "ann"):
         raise InputError(f"unknown model {config.model!r} (expected lstm or ann)",
                          field="--model")
     if not config.lr > 0:
         raise InputError(f"learning rate must be > 0, got {config.lr}", field="--lr")
+
+
+def _epoch(model, opt, data: _Data, config: TrainConfig, rng, device) -> None:
+    """One pass over the training sequences in random order, each randomly cropped."""
+    model.train()
+    order = rng.permutation(len(data.lengths))
+    for start in range(0, len(order), config.batch_size):
+        idx = order[start:start + config.batch_size]
+        xb, yb, mb = _cropped_batch(data.x_tr, data.y_tr, data.m_tr, data.lengths, idx,
+                                    data.crop_max, rng)
+        if not mb.any():
+            continue
+        loss = half_mse(model(torch.from_numpy(xb).to(device)),
+                        torch.from_numpy(yb).to(device), torch.from_numpy(mb).to(device))
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+
+
+def _fit(model, data: _Data, config: TrainConfig, rng, device, progress: bool):
+    """Epochs until early stopping (or the epoch/time limit); the best-validation weights.
+
+    Returns (history, best_val, best_epoch, best_state, stop_reason, seconds)."""
+    opt = torch.optim.Adam(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
+    history: list[dict] = []
+    best_val, best_epoch, best_state, bad_epochs = math.inf, 0, None, 0
+    stop_reason = "max_epochs"
+    t0 = time.perf_counter()
+    bar = _StopProgress(config, progress)
+    try:
+        for epoch in range(1, config.max_epochs + 1):
+            _epoch(model, opt, data, config, rng, device)
+            train_loss = _evaluate_loss(model, data.x_tr, data.y_tr, data.m_tr, device)
+            val_loss = _evaluate_loss(model, data.x_va, data.y_va, data.m_va, device)
+            if not (math.isfinite(train_loss) and math.isfinite(val_loss)):
+                stop_reason = "diverged (non-finite loss)"
+                break
+            # RMSE in m/s² (the study's Fig. 3 curves): sqrt(2 · half-MSE) · target std.
+            history.append({"epoch": epoch, "train_loss": train_loss, "val_loss": val_loss,
+                            "train_rmse_mps2": math.sqrt(2 * train_loss) * data.t_std,
+                            "val_rmse_mps2": math.sqrt(2 * val_loss) * data.t_std,
+                            "seconds": time.perf_counter() - t0})
+            if val_loss < best_val - config.min_delta:
+                best_val, best_epoch, bad_epochs = val_loss, epoch, 0
+                best_state = copy.deepcopy(model.state_dict())
+            else:
+                bad_epochs += 1
+            bar.update(epoch, bad_epochs, history[-1], best_epoch)
+            if bad_epochs >= config.patience:
+                stop_reason = f"early stopping (no validation improvement in {config.patience} epochs)"
+                break
+            if config.max_minutes and time.perf_counter() - t0 > 60 * config.max_minutes:
+                stop_reason = f"time limit ({config.max_minutes} min)"
+                break
+    finally:
+        bar.close()
+    return history, best_val, best_epoch, best_state, stop_reason, time.perf_counter() - t0
+
+
+def train_model(dataset: Dataset, split: Split, config: TrainConfig,
+                progress: bool = True) -> TrainResult:
+    """Train one model with one seed; returns the best-validation model and checkpoint."""
+    _check_config(config)
     torch.set_num_threads(max(1, config.threads))
     torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
@@ -116,73 +224,22 @@ def train_model(dataset: Dataset, split: Split, config: TrainConfig,
     lengths = np.array([s.length for s in train_seqs])
     crop_max = int(min(lengths) // 3) if config.crop_frames is None else int(config.crop_frames)
     crop_max = max(0, min(crop_max, int(min(lengths)) - 1))
+    # RMSE in m/s² from the normalised loss (per-horizon scales: their rms)
+    t_std = float(np.sqrt(np.mean(np.square(target_scale(norm)[1]))))
+    data = _Data(x_tr, y_tr, m_tr, x_va, y_va, m_va, lengths, crop_max, t_std)
 
     n_f, n_h = x_tr.shape[2], y_tr.shape[2]
     model = build_model(config.model, {"n_features": n_f, "n_outputs": n_h,
                                        **config.model_args}).to(device)
-    opt = torch.optim.Adam(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
-    # RMSE in m/s² from the normalised loss (per-horizon scales: their rms)
-    t_std = float(np.sqrt(np.mean(np.square(target_scale(norm)[1]))))
-
-    history: list[dict] = []
     # Losses of the untrained model: the reference "the loss falls" is judged against.
     initial = {"train_loss": _evaluate_loss(model, x_tr, y_tr, m_tr, device),
                "val_loss": _evaluate_loss(model, x_va, y_va, m_va, device)}
-    best_val, best_epoch, best_state, bad_epochs = math.inf, 0, None, 0
-    stop_reason = "max_epochs"
-    t0 = time.perf_counter()
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=config.max_epochs, desc=f"train {config.model} seed {config.seed}",
-                   unit="epoch", leave=False)
-    try:
-        for epoch in range(1, config.max_epochs + 1):
-            model.train()
-            order = rng.permutation(len(train_seqs))
-            for start in range(0, len(order), config.batch_size):
-                idx = order[start:start + config.batch_size]
-                xb, yb, mb = _cropped_batch(x_tr, y_tr, m_tr, lengths, idx, crop_max, rng)
-                if not mb.any():
-                    continue
-                loss = half_mse(model(torch.from_numpy(xb).to(device)),
-                                torch.from_numpy(yb).to(device), torch.from_numpy(mb).to(device))
-                opt.zero_grad()
-                loss.backward()
-                opt.step()
-            train_loss = _evaluate_loss(model, x_tr, y_tr, m_tr, device)
-            val_loss = _evaluate_loss(model, x_va, y_va, m_va, device)
-            if not (math.isfinite(train_loss) and math.isfinite(val_loss)):
-                stop_reason = "diverged (non-finite loss)"
-                break
-            # RMSE in m/s² (the study's Fig. 3 curves): sqrt(2 · half-MSE) · target std.
-            history.append({"epoch": epoch, "train_loss": train_loss, "val_loss": val_loss,
-                            "train_rmse_mps2": math.sqrt(2 * train_loss) * t_std,
-                            "val_rmse_mps2": math.sqrt(2 * val_loss) * t_std,
-                            "seconds": time.perf_counter() - t0})
-            if val_loss < best_val - config.min_delta:
-                best_val, best_epoch, bad_epochs = val_loss, epoch, 0
-                best_state = copy.deepcopy(model.state_dict())
-            else:
-                bad_epochs += 1
-            if bar is not None:
-                bar.update(1)
-                bar.set_postfix(train=f"{history[-1]['train_rmse_mps2']:.3f}",
-                                val=f"{history[-1]['val_rmse_mps2']:.3f}", best=best_epoch)
-            if bad_epochs >= config.patience:
-                stop_reason = f"early stopping (no validation improvement in {config.patience} epochs)"
-                break
-            if config.max_minutes and time.perf_counter() - t0 > 60 * config.max_minutes:
-                stop_reason = f"time limit ({config.max_minutes} min)"
-                break
-    finally:
-        if bar is not None:
-            bar.close()
+    history, best_val, best_epoch, best_state, stop_reason, seconds = _fit(
+        model, data, config, rng, device, progress)
     if best_state is not None:
         model.load_state_dict(best_state)  # best-checkpoint restore
     model.eval()
-    seconds = time.perf_counter() - t0
+    t_std = data.t_std
     ckpt = {
         "format": CHECKPOINT_FORMAT,
         "architecture": config.model,

@@ -5,7 +5,8 @@ import argparse
 
 from mil.commands.train import add_training_arguments, train_config
 
-HELP = "compare the predictors on held-out events (metrics.json + HTML report)"
+HELP = ("compare the predictors on held-out events (metrics.json + HTML report); exit code 1 "
+        "when an acceptance check fails")
 
 
 def add_arguments(parser) -> None:
@@ -27,7 +28,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from pathlib import Path
 
-    from mil.errors import InputError
+    from mil.errors import EXIT_FAIL, EXIT_OK, InputError
     from training.evaluate import ALL_MODELS, EvalConfig, format_table, run_evaluation
 
     try:
@@ -46,4 +47,5 @@ def run(args) -> int:
     metrics = run_evaluation(cfg)
     print(format_table(metrics))
     print(f"report: {Path(args.out) / 'index.html'}; metrics: {Path(args.out) / 'metrics.json'}")
-    return 0
+    failed = [c["check"] for c in metrics["acceptance"] if not c["pass"]]
+    return EXIT_FAIL if failed else EXIT_OK

@@ -62,9 +62,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     defaults = CutinCriteria()
     g = parser.add_argument_group("cut-in thresholds (mil.cutins.detect.CutinCriteria)")
     for name, (typ, text) in _THRESHOLDS.items():
-        default = getattr(defaults, name)
+        # default None: "not given", so that only the flags given override the defaults
+        shown = text if "default" in text else f"{text} (default {getattr(defaults, name)})"
         g.add_argument("--" + name.replace("_", "-"), type=typ, default=None, metavar="X",
-                       help=f"{text} (default {default})")
+                       help=shown)
     s = parser.add_argument_group("scenarios")
     s.add_argument("--scenario-before-s", type=float, default=4.0, metavar="S",
                    help="scenario start before the lane change [s] (default 4.0)")

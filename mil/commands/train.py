@@ -13,15 +13,18 @@ def add_training_arguments(parser) -> None:
     parser.add_argument("--features", default="bounded",
                         help="feature set: 'bounded' (default), 'relative', 'study', or "
                              "comma-separated names")
-    parser.add_argument("--split", default="event", choices=("event", "recording"))
+    parser.add_argument("--split", default="event", choices=("event", "recording"),
+                        help="hold out whole events or whole recordings for validation/test")
     parser.add_argument("--lr", type=float, default=1e-4, help="Adam learning rate (the study's)")
-    parser.add_argument("--batch-size", type=int, default=16)
-    parser.add_argument("--max-epochs", type=int, default=300)
+    parser.add_argument("--batch-size", type=int, default=16, help="sequences per batch")
+    parser.add_argument("--max-epochs", type=int, default=300,
+                        help="epoch limit (early stopping usually ends training sooner)")
     parser.add_argument("--patience", type=int, default=5,
                         help="early stopping: epochs without validation improvement")
     parser.add_argument("--max-minutes", type=float, default=None,
-                        help="wall-clock cap per training run")
-    parser.add_argument("--device", default="auto", choices=("auto", "cpu", "cuda"))
+                        help="wall-clock cap per training run (default: no cap)")
+    parser.add_argument("--device", default="auto", choices=("auto", "cpu", "cuda"),
+                        help="torch device (auto: cuda when available)")
     parser.add_argument("--threads", type=int, default=2, help="torch CPU threads")
     parser.add_argument("--residual", action=argparse.BooleanOptionalAction, default=True,
                         help="predict the change from the current acceleration "
@@ -32,7 +35,7 @@ def add_training_arguments(parser) -> None:
     parser.add_argument("--crop-frames", type=int, default=None,
                         help="max random start offset of training sequences (default: a "
                              "third of the shortest; 0 lets the LSTM learn the window clock)")
-    parser.add_argument("--no-progress", action="store_true")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def train_config(args, **fields):
@@ -52,8 +55,10 @@ def train_config(args, **fields):
 def add_arguments(parser) -> None:
     parser.add_argument("--out", default="reports/training/train",
                         help="output folder for checkpoint and history (default: %(default)s)")
-    parser.add_argument("--model", default="lstm", choices=("lstm", "ann"))
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--model", default="lstm", choices=("lstm", "ann"),
+                        help="the predictor to train")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="seed of the weight initialisation and batch order")
     add_training_arguments(parser)
     parser.add_argument("--export", default=None, metavar="DIR",
                         help="also write weights.npz + meta.json here (LSTM only), e.g. "

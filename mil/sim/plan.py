@@ -104,7 +104,7 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
     as archives first (:func:`mil.sim.fmu_check.check_fmus`). A trajectory outside its
     scenario's folder is an error unless ``allow_external_trajectories``.
     """
-    from mil.errors import Problem, ValidationError
+    from mil.errors import InputError, Problem, ValidationError
     from mil.report import RunInfo
     from mil.scenario import load_scenarios
     from mil.sim.fmu_cache import file_sha256
@@ -136,9 +136,11 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
             parsed[name] = load_system(system_path(name))  # the document alone
         except ValidationError as exc:
             sys_problems += exc.problems
-        except Exception as exc:  # noqa: BLE001 - unknown system name, unreadable file
-            where = "--system" if systems else "controller"
-            sys_problems.append(Problem(str(name), where, str(exc)))
+        except InputError as exc:  # unknown system name, unreadable file
+            sys_problems.append(Problem(exc.file or str(name), "--system" if systems else "system",
+                                        exc.message))
+        except Exception as exc:  # noqa: BLE001 - an unreadable file, whatever the reason
+            sys_problems.append(Problem(str(name), "--system" if systems else "system", str(exc)))
     seen: dict[str, str] = {}
     for s in parsed.values():
         if s.name in seen:

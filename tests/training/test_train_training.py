@@ -65,6 +65,17 @@ def test_ann_trains(toy_dataset):
     assert preds[0].shape == (81, 31) and np.all(np.isfinite(preds[0]))
 
 
+def test_progress_bar_counts_towards_early_stopping(toy_dataset, capsys):
+    split = split_events(toy_dataset)
+    cfg = TrainConfig(model="ann", lr=1e-3, max_epochs=300, patience=2,
+                      model_args={"units": 8})
+    res = train_model(toy_dataset, split, cfg, progress=True)
+    err = capsys.readouterr().err
+    assert "/2 epochs without validation improvement" in err  # the bar ends at the stop
+    assert f"epoch={len(res.history)}/300" in err  # the epoch count beside it
+    assert "/300 [" not in err  # no bar (nor ETA) towards the 300-epoch maximum
+
+
 def test_torch_numpy_parity(trained, toy_dataset, tmp_path):
     split, res = trained
     core = export_lstm(res.model, res.checkpoint, tmp_path)
@@ -109,8 +120,10 @@ def test_cli_train_and_evaluate(toy_dir, tmp_path, capsys):
     rc = main(["evaluate", "--data", str(toy_dir), "--out", str(ev), "--seeds", "0,1",
                "--model", "lstm,zero,constant_accel,idm,mpc", "--lr", "1e-3", "--max-epochs", "2",
                "--no-progress", "--no-heldout"])
-    assert rc == 0
     metrics = json.loads((ev / "metrics.json").read_text())
+    failed = [c for c in metrics["acceptance"] if not c["pass"]]
+    assert rc == (1 if failed else 0)  # a failed acceptance check is exit code 1
+    assert ("[FAIL]" in capsys.readouterr().out) == bool(failed)
     assert {"split", "seeds", "data_hash", "models"} <= set(metrics)
     assert metrics["seeds"] == [0, 1]
     lstm = metrics["models"]["lstm"]
