@@ -6,6 +6,8 @@ pythonfmu FMU in one process shares one interpreter and one ``sys.modules``:
     mil_<name>_fmu.py   the wrapper (fmus/<name>/<name>_fmu.py)
     mil_<name>_fmi.py   fmus/fmi_base.py
     <name>_core.py      the pure core (flat import inside the FMU)
+    <name>_*.py         the folder's other modules, e.g. <name>_adapter.py (inputs -> step
+                        -> outputs on the core, shared with mil's in-process reference loop)
     lstm/               predictor only: weights.npz + meta.json
 
 The content hash covers every staged file, the predictor's resources, this file and the
@@ -81,11 +83,16 @@ def fmu_sources(predictor_resources: str | Path | None = None) -> dict[str, FmuS
     base = HERE / "fmi_base.py"
     specs = {}
     for name in FMU_NAMES:
+        folder = HERE / name
         sources = {
-            f"mil_{name}_fmu.py": HERE / name / f"{name}_fmu.py",
+            f"mil_{name}_fmu.py": folder / f"{name}_fmu.py",
             f"mil_{name}_fmi.py": base,
-            f"{name}_core.py": HERE / name / f"{name}_core.py",
+            f"{name}_core.py": folder / f"{name}_core.py",
         }
+        # the folder's other modules (the adapter, ...) go in under their own names
+        for module in sorted(folder.glob(f"{name}_*.py")):
+            sources.setdefault(module.name, module)
+        sources.pop(f"{name}_fmu.py", None)
         specs[name] = FmuSources(name, sources)
     specs["predictor"].data_dirs["lstm"] = resources
     return specs

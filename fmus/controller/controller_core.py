@@ -35,17 +35,23 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import dataclass, fields, replace
 
 import casadi as ca
 import numpy as np
+
+if __package__:  # fmus.controller.controller_core, in the source tree
+    from fmus.controller import controller_qp as qp
+else:  # a flat module inside the FMU, staged beside this one by fmus/build.py
+    import controller_qp as qp
 
 #: ``MpcResult.status`` values (also the controller FMU's ``solver_status``).
 STATUS_SOLVED = 0
 STATUS_INACCURATE = 1  # OSQP "solved inaccurate" / iteration limit with a usable solution
 STATUS_FAILED = 2  # no usable solution: the fallback (maximum braking) was applied
 
-N_STATES = 4
+N_STATES = qp.N_STATES
+discretize = qp.discretize
 #: Measured speeds down to this much below 0 are standstill noise (real highD reads down to
 #: about -0.09 m/s) and are used as 0; the same bound as predictor_core and plant_core.
 SPEED_TOLERANCE_MPS = 0.5
@@ -127,52 +133,6 @@ class MpcResult:
     solved: bool = True  # False: between samples, the last command held
 
 
-def discretize(tau_s: float, ts_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact zero-order-hold discretisation of the ACC state model at step ``ts_s``."""
-    a_c = np.zeros((N_STATES, N_STATES))
-    a_c[0, 1] = 1.0  # gap' = v_rel
-    a_c[1, 3] = -1.0  # v_rel' = a_target - a (target at constant speed)
-    a_c[2, 3] = 1.0  # v' = a
-    a_c[3, 3] = -1.0 / tau_s  # a' = (u - a) / tau
-    b_c = np.zeros(N_STATES)
-    b_c[3] = 1.0 / tau_s
-    m = np.zeros((N_STATES + 1, N_STATES + 1))
-    m[:N_STATES, :N_STATES] = a_c * ts_s
-    m[:N_STATES, N_STATES] = b_c * ts_s
-    e = _expm(m)
-    return e[:N_STATES, :N_STATES], e[:N_STATES, N_STATES]
-
-
-def _coo(m: ca.DM) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, int]]:
-    """(rows, cols, values, shape) of a sparse CasADi matrix."""
-    sp = m.sparsity()
-    rows, cols = (np.asarray(x, dtype=np.intp) for x in sp.get_triplet())
-    return rows, cols, np.asarray(m.nonzeros(), dtype=float), (sp.size1(), sp.size2())
-
-
-def _matvec(coo, x: np.ndarray, transpose: bool = False) -> np.ndarray:
-    """Sparse matrix (transposed) times vector with numpy only (a few microseconds)."""
-    rows, cols, values, shape = coo
-    if transpose:
-        return np.bincount(cols, weights=values * x[rows], minlength=shape[1])
-    return np.bincount(rows, weights=values * x[cols], minlength=shape[0])
-
-
-def _expm(m: np.ndarray) -> np.ndarray:
-    """Matrix exponential by scaling and squaring of a Taylor series (small matrices)."""
-    norm = np.linalg.norm(m, 1)
-    squarings = max(0, int(math.ceil(math.log2(norm))) + 1) if norm > 0.5 else 0
-    scaled = m / (2.0**squarings)
-    result = np.eye(m.shape[0])
-    term = np.eye(m.shape[0])
-    for k in range(1, 20):
-        term = term @ scaled / k
-        result = result + term
-    for _ in range(squarings):
-        result = result @ result
-    return result
-
-
 class MpcController:
     """Receding-horizon ACC controller; one QP per :meth:`step`."""
 
@@ -187,55 +147,16 @@ class MpcController:
         p = self.params
         n = int(p.horizon_steps)
         self.n = n
-        nx = N_STATES
-        # decision vector z = [x_1..x_N (4N) | u_0..u_{N-1} (N) | s_1..s_N (N) | r_1..r_N (N)]
-        self._ix = lambda k, i: (k - 1) * nx + i  # state i at horizon step k (1..N)
-        self._iu = nx * n  # offset of u
-        self._is = nx * n + n
-        self._ir = nx * n + 2 * n
-        nz = nx * n + 3 * n
-        self.nz = nz
-        ad, bd = discretize(p.tau_s, p.ts_s)
+        lay = self._layout = qp.Layout(n)
+        self._ix, self._iu, self._is, self._ir = lay.ix, lay.iu, lay.is_, lay.ir
+        nz = self.nz = lay.nz
+        ad, bd = qp.discretize(p.tau_s, p.ts_s)
         self._ad = ad
-
-        rows: list[tuple[int, int, float]] = []
-        row = 0
-        # dynamics: x_{k+1} - Ad x_k - Bd u_k = 0 (k = 0: rhs Ad x0)
-        for k in range(1, n + 1):
-            for i in range(nx):
-                rows.append((row + i, self._ix(k, i), 1.0))
-                if k > 1:
-                    for j in range(nx):
-                        if ad[i, j] != 0.0:
-                            rows.append((row + i, self._ix(k - 1, j), -ad[i, j]))
-                if bd[i] != 0.0:
-                    rows.append((row + i, self._iu + k - 1, -bd[i]))
-            row += nx
-        self._n_dyn = row
-        # jerk: u_k - u_{k-1} in [-J ts, J ts], k = 1..N-1 (k = 0 is a bound on u_0)
-        self._row_jerk = row
-        for k in range(1, n):
-            rows.append((row, self._iu + k, 1.0))
-            rows.append((row, self._iu + k - 1, -1.0))
-            row += 1
-        # safety: gap_k - safe_time_gap v_k + s_k >= safe_standstill
-        self._row_safety = row
-        for k in range(1, n + 1):
-            rows.append((row, self._ix(k, 0), 1.0))
-            rows.append((row, self._ix(k, 2), -p.safe_time_gap_s))
-            rows.append((row, self._is + k - 1, 1.0))
-            row += 1
-        # set speed: v_k - r_k <= v_set
-        self._row_speed = row
-        for k in range(1, n + 1):
-            rows.append((row, self._ix(k, 2), 1.0))
-            rows.append((row, self._ir + k - 1, -1.0))
-            row += 1
-        self.n_con = row
-        a_dense = np.zeros((row, nz))
-        for r_, c_, v_ in rows:
-            a_dense[r_, c_] += v_
-        self._a = ca.sparsify(ca.DM(a_dense))
+        con = qp.constraints(lay, ad, bd, p.safe_time_gap_s)
+        self._n_dyn, self._row_jerk = con.n_dyn, con.row_jerk
+        self._row_safety, self._row_speed = con.row_safety, con.row_speed
+        row = self.n_con = con.a_dense.shape[0]
+        self._a = ca.sparsify(ca.DM(con.a_dense))
 
         self._lba_base = np.full(row, -np.inf)
         self._uba_base = np.full(row, np.inf)
@@ -255,7 +176,11 @@ class MpcController:
         self._h_cache: dict[tuple[bool, bool], ca.DM] = {}
         self._g_cache: dict[bool, np.ndarray] = {}
         self._hessian(True, True)  # fixes the sparsity pattern shared by every mode
-        self._a_coo = _coo(self._a)  # for the KKT residual check
+        self._a_coo = qp.coo(self._a)  # for the KKT residual check
+        self._build_solver()
+
+    def _build_solver(self) -> None:
+        p, nz, row = self.params, self.nz, self.n_con
         opts = {
             "osqp": {"verbose": False, "eps_abs": p.eps_abs, "eps_rel": p.eps_rel,
                      "max_iter": int(p.max_iter), "polish": False},
@@ -316,7 +241,7 @@ class MpcController:
             buf, trigger = fn.buffer()
             buf.set_arg(0, memoryview(self._arg))
             buf.set_res(0, memoryview(self._res))
-            self._buffers[key] = (fn, buf, trigger, _coo(self._hessian(has_target, use_ref)))
+            self._buffers[key] = (fn, buf, trigger, qp.coo(self._hessian(has_target, use_ref)))
         return self._buffers[key]
 
     def _hessian(self, has_target: bool, use_ref: bool) -> ca.DM:
@@ -325,60 +250,20 @@ class MpcController:
         if key not in self._h_cache:
             if not hasattr(self, "_h_sp"):
                 # structural pattern: every entry any mode (and any weight) can fill
-                mask = self._hessian_dense(True, True, structural=True) != 0
+                mask = qp.hessian_dense(self.params, self._layout, True, True, structural=True) != 0
                 cols, rows = np.nonzero(mask.T)  # column-major, as CasADi stores nonzeros
                 self._h_entries = (rows, cols)
                 self._h_sp = ca.Sparsity.triplet(self.nz, self.nz, rows.tolist(), cols.tolist())
-            h = self._hessian_dense(has_target, use_ref)
+            h = qp.hessian_dense(self.params, self._layout, has_target, use_ref)
             rows, cols = self._h_entries
             self._h_cache[key] = ca.DM(self._h_sp, h[rows, cols].tolist())
         return self._h_cache[key]
 
-    def _hessian_dense(self, has_target: bool, use_ref: bool,
-                       structural: bool = False) -> np.ndarray:
-        p, n = self.params, self.n
-        w = (lambda value, on: 1.0) if structural else (lambda value, on: value if on else 0.0)
-        w_gap = w(p.w_gap, has_target)
-        w_v_rel = w(p.w_v_rel, has_target)
-        w_speed = w(p.w_speed, not has_target)
-        w_ref = w(p.w_ref, use_ref)
-        w_accel, w_jerk = w(p.w_accel, True), w(p.w_jerk, True)
-        tg = p.time_gap_s if not structural else 1.0
-        h = np.zeros((self.nz, self.nz))
-        for k in range(1, n + 1):
-            ig, ivr, iv, ia = (self._ix(k, i) for i in range(N_STATES))
-            h[ig, ig] += 2 * w_gap  # w_gap (gap - time_gap v - standstill)^2
-            h[iv, iv] += 2 * w_gap * tg**2 + 2 * w_speed
-            h[ig, iv] += -2 * w_gap * tg
-            h[iv, ig] += -2 * w_gap * tg
-            h[ivr, ivr] += 2 * w_v_rel
-            h[ia, ia] += 2 * w_ref
-            iu = self._iu + k - 1
-            h[iu, iu] += 2 * w_accel + 2 * w_jerk  # (u_k - u_{k-1})^2, k = 0 against u_prev
-            if k > 1:
-                h[iu - 1, iu - 1] += 2 * w_jerk
-                h[iu, iu - 1] += -2 * w_jerk
-                h[iu - 1, iu] += -2 * w_jerk
-        return h
-
     def _linear_cost(self, has_target: bool) -> np.ndarray:
-        """Constant part of the linear cost for a mode."""
-        if has_target in self._g_cache:
-            return self._g_cache[has_target]
-        p, n = self.params, self.n
-        g = np.zeros(self.nz)
-        for k in range(1, n + 1):
-            ig, iv = self._ix(k, 0), self._ix(k, 2)
-            if has_target:
-                # w_gap (gap - time_gap v - standstill)^2 -> linear -2 w standstill (gap - tg v)
-                g[ig] += -2 * p.w_gap * p.standstill_m
-                g[iv] += 2 * p.w_gap * p.standstill_m * p.time_gap_s
-            else:
-                g[iv] += -2 * p.w_speed * p.v_set_mps
-        g[self._is: self._ir] = p.w_slack_safety
-        g[self._ir:] = p.w_slack_speed
-        self._g_cache[has_target] = g
-        return g
+        """Constant part of the linear cost for a mode (cached)."""
+        if has_target not in self._g_cache:
+            self._g_cache[has_target] = qp.linear_cost(self.params, self._layout, has_target)
+        return self._g_cache[has_target]
 
     # -- state ------------------------------------------------------------------------------
     def reset(self) -> None:
@@ -460,22 +345,44 @@ class MpcController:
             if not np.all(np.isfinite(a_ref)):
                 raise ValueError("a_ref contains values that are not finite")
 
+        dt = self._tick(dt, period)
+        if dt is None:  # between samples: the last command held
+            return MpcResult(self._u_prev, self._last_status, 0.0, self._last_fallback,
+                             solved=False)
+        if has_target:
+            gap_m = min(gap_m, p.standstill_m + p.time_gap_s * max(v_mps, 0.0)
+                        + p.max_spacing_error_m)
+        x0 = np.array([gap_m, v_rel_mps, v_mps, a_mps2], dtype=float)
+        lo, hi = self._load_qp(x0, bool(has_target), a_ref, dt)
+        _fn, _buf, trigger, h_coo = self._solve_function(bool(has_target), use_ref)
+
+        t0 = time.perf_counter()
+        trigger()
+        solve_time_s = time.perf_counter() - t0
+        return self._apply(h_coo, lo, hi, solve_time_s)
+
+    def _tick(self, dt: float, period: float) -> float | None:
+        """Advance the sample clock by ``dt``: the time since the last solve when a QP is
+        due now, None between samples."""
+        p = self.params
         if self._started:
             self._clock_s += dt
             # tolerance: the clock is a sum of floating-point steps
             if p.sample_period_s > 0 and self._clock_s < self._next_sample_s - 1e-9 * period:
-                return MpcResult(self._u_prev, self._last_status, 0.0, self._last_fallback,
-                                 solved=False)
+                return None
             dt = self._clock_s - self._solved_at_s
         self._started = True
         self._solved_at_s = self._clock_s
         if p.sample_period_s > 0:  # the first sample instant after this call
             self._next_sample_s = p.sample_period_s * (
                 math.floor(self._clock_s / p.sample_period_s + 1e-9) + 1)
-        if has_target:
-            gap_m = min(gap_m, p.standstill_m + p.time_gap_s * max(v_mps, 0.0)
-                        + p.max_spacing_error_m)
-        x0 = np.array([gap_m, v_rel_mps, v_mps, a_mps2], dtype=float)
+        return dt
+
+    def _load_qp(self, x0: np.ndarray, has_target: bool, a_ref: np.ndarray | None,
+                 dt: float) -> tuple[float, float]:
+        """Write the QP's vectors for this solve into the solver's input buffer; returns the
+        bounds (lo, hi) of the first command."""
+        p = self.params
         lba, uba = self._lba_in, self._uba_in
         lba[:] = self._lba_base
         uba[:] = self._uba_base
@@ -494,19 +401,20 @@ class MpcController:
             lo, hi = p.a_min_mps2, p.a_max_mps2
         lbx[self._iu], ubx[self._iu] = lo, hi
         g = self._g_in
-        g[:] = self._linear_cost(bool(has_target))
+        g[:] = self._linear_cost(has_target)
         g[self._iu] += -2 * p.w_jerk * self._u_prev
-        if use_ref:
+        if a_ref is not None:
             g[self._ix(1, 3): self._iu: N_STATES] += -2 * p.w_ref * a_ref
         self._x0_in[:] = self._z
         self._lam_x0_in[:] = self._lam_x
         self._lam_a0_in[:] = self._lam_a
-        _fn, _buf, trigger, h_coo = self._solve_function(bool(has_target), use_ref)
+        return lo, hi
 
-        t0 = time.perf_counter()
-        trigger()
-        solve_time_s = time.perf_counter() - t0
-
+    def _apply(self, h_coo, lo: float, hi: float, solve_time_s: float) -> MpcResult:
+        """Classify the solver's result; the first command (or the fallback) and the warm
+        start for the next solve."""
+        p = self.params
+        lbx, ubx, lba, uba, g = self._lbx_in, self._ubx_in, self._lba_in, self._uba_in, self._g_in
         nz = self.nz
         z = self._res[:nz].copy()
         lam_x = self._res[nz: 2 * nz].copy()
@@ -538,11 +446,11 @@ class MpcController:
                 and np.all(np.isfinite(lam_x))):
             return STATUS_FAILED
         p = self.params
-        az = _matvec(self._a_coo, z)
+        az = qp.matvec(self._a_coo, z)
         primal = max(float(np.max(np.maximum(lba - az, 0.0) + np.maximum(az - uba, 0.0))),
                      float(np.max(np.maximum(lbx - z, 0.0) + np.maximum(z - ubx, 0.0))))
-        hz = _matvec(h_coo, z)
-        at_lam = _matvec(self._a_coo, lam_a, transpose=True)
+        hz = qp.matvec(h_coo, z)
+        at_lam = qp.matvec(self._a_coo, lam_a, transpose=True)
         dual = float(np.max(np.abs(hz + g + at_lam + lam_x)))
         scale_p = max(float(np.max(np.abs(az))), float(np.max(np.abs(z))), 1.0)
         scale_d = max(float(np.max(np.abs(hz))), float(np.max(np.abs(at_lam))),
@@ -565,6 +473,3 @@ class MpcController:
             "u_mps2": self._z[self._iu: self._is].copy(),
             "safety_slack_m": self._z[self._is: self._ir].copy(),
         }
-
-    def params_dict(self) -> dict[str, float]:
-        return asdict(self.params)

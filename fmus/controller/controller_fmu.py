@@ -1,24 +1,23 @@
 """FMI 2.0 co-simulation wrapper of the MPC ACC controller (delegates to controller_core).
 
 Built by ``fmus/build.py`` into ``controller.fmu``; inside the FMU this file is
-``mil_controller_fmu.py`` and imports the flat modules ``controller_core`` and
-``mil_controller_fmi`` (a copy of ``fmus/fmi_base.py``). The MPC is solved once per
-``doStep`` from the inputs at the step's start; the command is an output after the step
-(one communication step of latency, like an ECU cycle). Variables: docs/fmus.md.
+``mil_controller_fmu.py`` and imports the flat modules ``controller_core``,
+``controller_adapter`` (inputs -> step -> outputs, shared with mil's in-process reference
+loop) and ``mil_controller_fmi`` (a copy of ``fmus/fmi_base.py``). This file declares the
+FMI variables and keeps the FMU's life cycle (parameters, tunables, state). The MPC is
+solved once per ``doStep`` from the inputs at the step's start; the command is an output
+after the step (one communication step of latency, like an ECU cycle). Variables:
+docs/fmus.md.
 """
 from __future__ import annotations
 
 import operator
 
+import controller_adapter as adapter
 import controller_core
 import mil_controller_fmi as fmi_base
-import numpy as np
+from controller_adapter import N_REF, REF_NAMES, REF_STEP_S
 
-#: Reference inputs a_ref_1..a_ref_K at t + k * REF_STEP_S (the predictor's MPC grid).
-N_REF = 30
-REF_STEP_S = 0.1
-REF_TIMES_S = REF_STEP_S * np.arange(1, N_REF + 1)
-REF_NAMES = tuple(f"a_ref_{k}" for k in range(1, N_REF + 1))
 _get_reference = operator.attrgetter(*REF_NAMES)  # one C call per step, not 30 getattr
 
 #: MpcParams field -> (unit, description) exposed as FMI parameters.
@@ -56,8 +55,7 @@ INTEGER_PARAMETERS = {
     "horizon_steps": "number of MPC steps in the horizon (horizon = ts_s * horizon_steps)",
     "max_iter": "OSQP iteration limit",
 }
-STATE_INPUTS = ("gap_m", "v_rel_mps", "v_mps", "a_mps2")
-OUTPUTS = ("a_cmd_mps2", "solver_status", "solve_time_s", "fallback")
+OUTPUTS = tuple(adapter.OUTPUT_START)
 
 
 class MilController(fmi_base.DeclaredSlave):
@@ -70,12 +68,8 @@ class MilController(fmi_base.DeclaredSlave):
         for name in (*PARAMETERS, *INTEGER_PARAMETERS):
             setattr(self, name, getattr(defaults, name))
         self.use_ref = False
-        self.gap_m, self.v_rel_mps, self.v_mps, self.a_mps2 = 200.0, 0.0, 25.0, 0.0
-        self.has_target = False
-        for k in range(1, N_REF + 1):
-            setattr(self, f"a_ref_{k}", 0.0)
-        self.a_cmd_mps2, self.solver_status, self.solve_time_s = 0.0, 0, 0.0
-        self.fallback = False
+        for name, value in {**adapter.INPUT_START, **adapter.OUTPUT_START}.items():
+            setattr(self, name, value)
 
         d = self._decl = fmi_base.Declarations(self)
         for name, (unit, text) in PARAMETERS.items():
@@ -102,6 +96,7 @@ class MilController(fmi_base.DeclaredSlave):
         d.boolean_output("fallback", "the solver failed and maximum braking was commanded")
 
         self._core: controller_core.MpcController | None = None
+        self._adapter: adapter.ControllerAdapter | None = None
         self._core_params: tuple | None = None
         self._initialized = False
         self._time = 0.0
@@ -120,23 +115,9 @@ class MilController(fmi_base.DeclaredSlave):
         names = (*PARAMETERS, *INTEGER_PARAMETERS)
         key = tuple(getattr(self, n) for n in names)
         if key != self._core_params:
-            values = {n: getattr(self, n) for n in names}
-            for n in INTEGER_PARAMETERS:
-                values[n] = int(values[n])
-            self._core = controller_core.MpcController(controller_core.MpcParams(**values))
+            self._core = adapter.make_controller({n: getattr(self, n) for n in names})
+            self._adapter = adapter.ControllerAdapter(self._core)
             self._core_params = key
-            p = self._core.params
-            grid = p.ts_s * np.arange(1, self._core.n + 1)
-            # reference at the MPC's own grid: linear interpolation, held beyond 3 s
-            self._ref_identity = bool(np.array_equal(np.round(grid, 12),
-                                                     np.round(REF_TIMES_S, 12)))
-            self._ref_grid = grid
-
-    def _reference(self) -> np.ndarray:
-        ref = np.array(_get_reference(self))
-        if self._ref_identity:
-            return ref
-        return np.interp(self._ref_grid, REF_TIMES_S, ref)
 
     # -- FMI (every method C calls is an fmi_entry: errors are logged, then fmi2Fatal) ----
     # set_/get_* and terminate: fmi_base.DeclaredSlave
@@ -161,20 +142,14 @@ class MilController(fmi_base.DeclaredSlave):
         self._ensure_core()
         self._time = current_time
         self._apply_tunables()
-        if self.v_mps < -controller_core.SPEED_TOLERANCE_MPS:
-            raise ValueError(f"input v_mps={self.v_mps!r} must be >= "
-                             f"-{controller_core.SPEED_TOLERANCE_MPS} (measurement noise at "
-                             "standstill reads as 0; lower is impossible)")
-        ref = self._reference() if self.use_ref else None
-        result = self._core.step(self.gap_m, self.v_rel_mps, max(self.v_mps, 0.0), self.a_mps2,
-                                 bool(self.has_target), ref, step_size)
-        self.a_cmd_mps2 = result.a_cmd_mps2
-        self.solver_status = int(result.status)
-        self.solve_time_s = result.solve_time_s
-        self.fallback = bool(result.fallback)
-        if result.fallback:
+        out = self._adapter.step(self.gap_m, self.v_rel_mps, self.v_mps, self.a_mps2,
+                                 self.has_target, _get_reference(self) if self.use_ref else None,
+                                 step_size)
+        self.a_cmd_mps2, self.solver_status, self.solve_time_s, self.fallback = (
+            out[name] for name in OUTPUTS)
+        if self.fallback:
             self.log(f"MPC failed at t={current_time:.3f} s: maximum braking "
-                     f"{result.a_cmd_mps2} m/s2 commanded", fmi_base.Fmi2Status.warning)
+                     f"{self.a_cmd_mps2} m/s2 commanded", fmi_base.Fmi2Status.warning)
         return True
 
     # -- FMU state --------------------------------------------------------------------------

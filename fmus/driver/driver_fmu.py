@@ -1,8 +1,9 @@
 """FMI 2.0 co-simulation wrapper of the reference driver models (delegates to driver_core).
 
 Built by ``fmus/build.py`` into ``driver.fmu``; inside the FMU this file is
-``mil_driver_fmu.py`` and imports the flat modules ``driver_core`` and ``mil_driver_fmi``
-(a copy of ``fmus/fmi_base.py``). Parameter ``model``: 1 = UN R157's careful and competent
+``mil_driver_fmu.py`` and imports the flat modules ``driver_core``, ``driver_adapter``
+(inputs -> step -> outputs, shared with mil's in-process reference loop) and
+``mil_driver_fmi`` (a copy of ``fmus/fmi_base.py``). Parameter ``model``: 1 = UN R157's careful and competent
 human driver (CCHD), 2 = the Intelligent Driver Model (IDM). Outputs, computed in
 ``doStep`` from the inputs at the step's start (no direct feedthrough, like the
 controller): the model's command ``a_cmd_mps2`` and its plan ``a_plan_1 … a_plan_30`` at
@@ -10,14 +11,11 @@ t + 0.1 … 3.0 s (the MPC's reference grid). Variables: docs/fmus.md.
 """
 from __future__ import annotations
 
+import driver_adapter as adapter
 import driver_core
 import mil_driver_fmi as fmi_base
-import numpy as np
+from driver_adapter import MODEL_CCHD, N_PLAN, PLAN_STEP_S
 
-MODEL_CCHD, MODEL_IDM = 1, 2
-N_PLAN = 30
-PLAN_STEP_S = 0.1
-PLAN_TIMES_S = PLAN_STEP_S * np.arange(1, N_PLAN + 1)
 INPUTS = {
     "gap_m": ("m", "gap to the nearest in-lane vehicle ahead (IDM)"),
     "v_rel_mps": ("m/s", "its speed minus the SV's, positive: opening (IDM)"),
@@ -37,12 +35,8 @@ class MilDriver(fmi_base.DeclaredSlave):
         super().__init__(**kwargs)
         self.model = MODEL_CCHD
         self.v_desired_mps = 30.0
-        self.gap_m, self.v_rel_mps, self.v_mps = 200.0, 0.0, 25.0
-        self.pv_v_mps, self.pv_intrusion_m = 0.0, -3.0
-        self.has_target = False
-        self.a_cmd_mps2, self.risk_perceived = 0.0, False
-        for k in range(1, N_PLAN + 1):
-            setattr(self, f"a_plan_{k}", 0.0)
+        for name, value in {**adapter.INPUT_START, **adapter.OUTPUT_START}.items():
+            setattr(self, name, value)
         d = self._decl = fmi_base.Declarations(self)
         d.parameter("model", "1: UN R157 careful and competent human driver, 2: IDM",
                     kind="integer")
@@ -56,7 +50,7 @@ class MilDriver(fmi_base.DeclaredSlave):
             d.real_output(f"a_plan_{k}", f"the model's acceleration at t + {k * PLAN_STEP_S:.1f} s",
                           "m/s2")
         self._cchd = driver_core.CchdDriver()
-        self._idm: driver_core.IdmDriver | None = None
+        self._adapter: adapter.DriverAdapter | None = None
 
     def to_xml(self, model_options=None):
         root = super().to_xml(model_options or {})
@@ -66,26 +60,13 @@ class MilDriver(fmi_base.DeclaredSlave):
 
     @fmi_base.fmi_entry
     def exit_initialization_mode(self):
-        if int(self.model) not in (MODEL_CCHD, MODEL_IDM):
-            raise ValueError(f"parameter model={self.model!r} must be 1 (CCHD) or 2 (IDM)")
-        self._idm = driver_core.IdmDriver(v_desired_mps=float(self.v_desired_mps))
+        self._adapter = adapter.DriverAdapter(self.model, self.v_desired_mps, self._cchd)
 
     @fmi_base.fmi_entry
     def do_step(self, current_time, step_size):
-        if int(self.model) == MODEL_CCHD:
-            c = self._cchd
-            c.observe(self.pv_intrusion_m)
-            closing = self.v_mps > self.pv_v_mps
-            self.a_cmd_mps2 = c.command(closing)
-            plan = c.plan(PLAN_TIMES_S, closing)
-            self.risk_perceived = c.risk_at_s is not None
-            c.advance(step_size)
-        else:
-            args = (self.gap_m, self.v_rel_mps, self.v_mps, bool(self.has_target))
-            self.a_cmd_mps2 = self._idm.accel(*args)
-            plan = self._idm.plan(PLAN_TIMES_S, *args)
-        for k in range(1, N_PLAN + 1):
-            setattr(self, f"a_plan_{k}", float(plan[k - 1]))
+        inputs = {name: getattr(self, name) for name in adapter.INPUT_START}
+        for name, value in self._adapter.step(inputs, step_size).items():
+            setattr(self, name, value)
         return True
 
     @fmi_base.fmi_entry
@@ -101,4 +82,4 @@ class MilDriver(fmi_base.DeclaredSlave):
         c = self._cchd
         c.t_s, c.lateral0_m, c.risk_at_s = (state["cchd"][k] for k in
                                             ("t_s", "lateral0_m", "risk_at_s"))
-        self._idm = driver_core.IdmDriver(v_desired_mps=float(self.v_desired_mps))
+        self._adapter = adapter.DriverAdapter(self.model, self.v_desired_mps, self._cchd)

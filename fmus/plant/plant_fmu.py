@@ -1,12 +1,14 @@
 """FMI 2.0 co-simulation wrapper of the SV plant (declares variables, delegates to plant_core).
 
 Built by ``fmus/build.py`` (``mil build``) into ``plant.fmu``; inside the FMU this file is
-``mil_plant_fmu.py`` and imports the flat modules ``plant_core`` and ``mil_plant_fmi``
-(a copy of ``fmus/fmi_base.py``). Variables: docs/fmus.md.
+``mil_plant_fmu.py`` and imports the flat modules ``plant_core``, ``plant_adapter``
+(inputs -> step -> outputs, shared with mil's in-process reference loop) and
+``mil_plant_fmi`` (a copy of ``fmus/fmi_base.py``). Variables: docs/fmus.md.
 """
 from __future__ import annotations
 
 import mil_plant_fmi as fmi_base
+import plant_adapter as adapter
 import plant_core
 
 #: FMI parameter name -> (PlantParams field or initial state, unit, description)
@@ -40,16 +42,13 @@ class MilPlant(fmi_base.DeclaredSlave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         defaults = plant_core.PlantParams()
-        self.x0_m, self.v0_mps, self.a0_mps2 = 0.0, 25.0, 0.0
+        for name, value in adapter.INITIAL_STATE.items():
+            setattr(self, name, value)
         for name in PARAMETERS:
             if hasattr(defaults, name):
                 setattr(self, name, float(getattr(defaults, name)))
-        self.a_cmd_mps2 = 0.0
-        for who in WHO:
-            setattr(self, f"{who}_x_m", 1.0e4)
-            setattr(self, f"{who}_v_mps", 0.0)
-            setattr(self, f"{who}_length_m", 4.5)
-            setattr(self, f"{who}_in_lane", False)
+        for name, value in adapter.INPUT_START.items():
+            setattr(self, name, value)
 
         d = self._decl = fmi_base.Declarations(self)
         for name, (unit, text) in PARAMETERS.items():
@@ -59,31 +58,32 @@ class MilPlant(fmi_base.DeclaredSlave):
             for suffix, (unit, text) in VEHICLE_INPUTS.items():
                 d.real_input(f"{who}_{suffix}", text.format(who=label), unit)
             d.boolean_input(f"{who}_in_lane", f"the {label} occupies the SV's lane")
-        out = self._output
-        d.real_output("x_m", "position of the SV's centre", "m", lambda: self._c().x_m)
+        state, out = self._state, self._sensor
+        d.real_output("x_m", "position of the SV's centre", "m", lambda: state()["x_m"])
         d.real_output("v_mps", "speed of the SV (never negative)", "m/s",
-                      lambda: self._c().v_mps)
-        d.real_output("a_mps2", "acceleration of the SV", "m/s2", lambda: self._c().a_mps2)
+                      lambda: state()["v_mps"])
+        d.real_output("a_mps2", "acceleration of the SV", "m/s2", lambda: state()["a_mps2"])
         d.real_output("gap_m", "bumper-to-bumper gap to the nearest in-lane vehicle ahead "
-                      "(sensor_range_m when there is none)", "m", lambda: out().gap_m)
+                      "(sensor_range_m when there is none)", "m", lambda: out()["gap_m"])
         d.real_output("v_rel_mps", "speed of that vehicle minus the SV's (positive: the gap "
-                      "opens; 0 when there is none)", "m/s", lambda: out().v_rel_mps)
+                      "opens; 0 when there is none)", "m/s", lambda: out()["v_rel_mps"])
         d.real_output("ttc_s", "time to collision gap/closing speed; 1000 s when not "
-                      "closing or no target, 0 on contact", "s", lambda: out().ttc_s)
+                      "closing or no target, 0 on contact", "s", lambda: out()["ttc_s"])
         d.real_output("thw_s", "time headway gap/v_sv; 1000 s when the SV stands or there "
-                      "is no target, 0 on contact", "s", lambda: out().thw_s)
+                      "is no target, 0 on contact", "s", lambda: out()["thw_s"])
         d.boolean_output("has_target", "an in-lane vehicle ahead is within sensor range",
-                         lambda: out().has_target)
+                         lambda: out()["has_target"])
         d.boolean_output("collision", "an in-lane vehicle ahead overlaps or overlapped the "
                          "SV (latched at each communication point)",
-                         lambda: self._c().collided or out().overlap)
+                         lambda: out()["collision"])
         d.real_output("pv_d_m", "bumper-to-bumper distance from the SV to the PV whatever "
                       "its lane (the study's d; negative when the PV is behind)", "m",
-                      lambda: self._pv_d_m())
+                      lambda: out()["pv_d_m"])
 
         self._core: plant_core.Plant | None = None
+        self._adapter: adapter.PlantAdapter | None = None
         self._core_params: tuple | None = None
-        self._sensed: plant_core.Sensed | None = None
+        self._sensed: dict | None = None
         self._initialized = False
         self._ensure_core()
 
@@ -103,41 +103,30 @@ class MilPlant(fmi_base.DeclaredSlave):
                                                    initial_deps)
 
     # -- core ------------------------------------------------------------------------------
-    def _params(self) -> plant_core.PlantParams:
-        fields = plant_core.PlantParams.__dataclass_fields__
-        return plant_core.PlantParams(**{n: getattr(self, n) for n in PARAMETERS if n in fields})
-
     def _ensure_core(self) -> None:
         """(Re)build the core from the parameters while not yet initialised."""
         if self._initialized:
             return
         key = tuple(getattr(self, n) for n in PARAMETERS)
         if key != self._core_params:
-            self._core = plant_core.Plant(self._params(), self.x0_m, self.v0_mps, self.a0_mps2)
+            self._core = adapter.make_plant({n: getattr(self, n) for n in PARAMETERS})
+            self._adapter = adapter.PlantAdapter(self._core)
             self._core_params = key
             self._sensed = None
 
-    def _c(self) -> plant_core.Plant:
+    def _inputs(self) -> dict:
+        return {name: getattr(self, name) for name in adapter.INPUT_START}
+
+    def _state(self) -> dict:
         self._ensure_core()
-        return self._core
+        return self._adapter.state_outputs()
 
-    def _vehicles(self) -> tuple[plant_core.Vehicle, plant_core.Vehicle]:
-        vehicle = plant_core.Vehicle
-        return (vehicle(self.leader_x_m, self.leader_v_mps, self.leader_length_m,
-                        bool(self.leader_in_lane)),
-                vehicle(self.pv_x_m, self.pv_v_mps, self.pv_length_m, bool(self.pv_in_lane)))
-
-    def _output(self) -> plant_core.Sensed:
-        """Sensor reading for the current state and the current inputs (cached)."""
+    def _sensor(self) -> dict:
+        """Sensor outputs for the current state and the current inputs (cached)."""
         if self._sensed is None:
             self._ensure_core()
-            self._sensed = self._core.sense(*self._vehicles())
+            self._sensed = self._adapter.sensor_outputs(self._inputs())
         return self._sensed
-
-    def _pv_d_m(self) -> float:
-        self._output()  # validates the inputs
-        return plant_core.bumper_distance_m(self._core.x_m, self._core.params.length_m,
-                                            self.pv_x_m, self.pv_length_m)
 
     # -- FMI (every method C calls is an fmi_entry: errors are logged, then fmi2Fatal) ----
     # set_/get_* and terminate: fmi_base.DeclaredSlave
@@ -151,7 +140,7 @@ class MilPlant(fmi_base.DeclaredSlave):
 
     @fmi_base.fmi_entry
     def do_step(self, current_time, step_size):
-        self._core.step(self.a_cmd_mps2, step_size, *self._vehicles())
+        self._adapter.step(self._inputs(), step_size)
         self._sensed = None
         return True
 
