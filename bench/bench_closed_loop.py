@@ -97,10 +97,10 @@ def sweep(scenarios: list[Path], fmus: dict[str, Path], runs: int, repeat: int) 
             t0 = time.perf_counter()
             results, _ = run_jobs(jobs, workers=workers, progress=False)
             times[workers].append(time.perf_counter() - t0)
-            bad = [r for r in results if r["status"] == "ERROR"]
+            bad = [r for r in results if r.status == "ERROR"]
             if bad:
-                raise SystemExit(f"error: {bad[0]['message']}")
-            cpu[workers] += [r["cpu_s"] for r in results]
+                raise SystemExit(f"error: {bad[0].message}")
+            cpu[workers] += [r.cpu_s for r in results]
     t1, t2 = statistics.median(times[1]), statistics.median(times[2])
     print(f"{'workers':>8} {'wall s':>8} {'runs/s':>8} {'CPU s per run':>14}")
     for w, t in ((1, t1), (2, t2)):

@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 
 from mil import highd
-from mil.cutins.detect import CutinCriteria, detect_cutins
+from mil.cutins.detect import CutinThresholds, detect_cutins
 
 MIN_ROWS = 350_000  # a full highD recording (DESIGN.md §4)
 
@@ -101,7 +101,7 @@ def baseline_read(folder: Path, rid: int) -> tuple[list[dict], dict, dict]:
 
 
 def baseline_detect(data: tuple[list[dict], dict, dict],
-                    crit: CutinCriteria) -> list[tuple[int, int, int]]:
+                    crit: CutinThresholds) -> list[tuple[int, int, int]]:
     """Per-track Python loop with the same rules as mil.cutins.detect.detect_cutins."""
     tracks, static, meta = data
     fps = meta["frameRate"]
@@ -160,7 +160,7 @@ def baseline_detect(data: tuple[list[dict], dict, dict],
     return sorted(events)
 
 
-def mil_detect(rec, crit: CutinCriteria) -> list[tuple[int, int, int]]:
+def mil_detect(rec, crit: CutinThresholds) -> list[tuple[int, int, int]]:
     ev = detect_cutins(rec, crit)
     return sorted(zip(ev.sv_id.tolist(), ev.pv_id.tolist(), ev.lane_change_frame.tolist(),
                       strict=True))
@@ -201,7 +201,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=99)
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args(argv)
-    crit = CutinCriteria()
+    crit = CutinThresholds()
     with tempfile.TemporaryDirectory() as tmp:
         _cache_env(Path(tmp) / "cache")  # never the user's cache, removed afterwards
         if args.recording:

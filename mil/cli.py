@@ -9,8 +9,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 
-from mil.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, MilError, printable
+from mil.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, MilDeprecationWarning, MilError, printable
 
 COMMANDS = ("synth", "extract", "build", "run", "train", "evaluate")
 
@@ -58,6 +59,15 @@ def main(argv: list[str] | None = None) -> int:
     """Run ``mil`` with ``argv`` (default: the command line); returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    show = warnings.showwarning
+
+    def show_mil_warnings(message, category, *rest, **kwargs):
+        if issubclass(category, MilDeprecationWarning):
+            print(f"mil {args.command}: warning: {message}", file=sys.stderr)
+        else:
+            show(message, category, *rest, **kwargs)
+
+    warnings.showwarning = show_mil_warnings
     try:
         return int(args._run(args) or 0)
     except MilError as exc:
@@ -73,6 +83,8 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"mil {args.command}: error: {printable(exc, 600)}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    finally:
+        warnings.showwarning = show
 
 
 if __name__ == "__main__":

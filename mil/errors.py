@@ -79,3 +79,10 @@ class InputError(MilError):
         message = _printable(message, 600)
         self.message = message
         super().__init__(f"{where}: {message}" if where else message)
+
+
+class MilDeprecationWarning(FutureWarning):
+    """An input that still works but will not forever (an old field name, say).
+
+    A FutureWarning, so Python shows it by default; the ``mil`` command prints it as one
+    line ``mil <command>: warning: <message>``."""

@@ -26,7 +26,7 @@ cutin:
   min_ax_sv_mps2: -2.14
 step_size_s: 0.04
 duration_s: 16.0
-controller: lstm_mpc
+system: lstm_mpc
 sv:
   x0_m: 64.275
   v0_mps: 33.24

@@ -26,7 +26,7 @@ cutin:
   min_ax_sv_mps2: -4.13
 step_size_s: 0.04
 duration_s: 15.16
-controller: lstm_mpc
+system: lstm_mpc
 sv:
   x0_m: 2.355
   v0_mps: 32.58

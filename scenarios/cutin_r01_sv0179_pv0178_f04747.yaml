@@ -26,7 +26,7 @@ cutin:
   min_ax_sv_mps2: -3.42
 step_size_s: 0.04
 duration_s: 16.0
-controller: lstm_mpc
+system: lstm_mpc
 sv:
   x0_m: 98.385
   v0_mps: 32.9

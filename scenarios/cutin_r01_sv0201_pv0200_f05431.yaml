@@ -26,7 +26,7 @@ cutin:
   min_ax_sv_mps2: -1.4
 step_size_s: 0.04
 duration_s: 15.64
-controller: lstm_mpc
+system: lstm_mpc
 sv:
   x0_m: 3.475
   v0_mps: 29.86

@@ -24,7 +24,7 @@ cutin:
   min_ax_sv_mps2: -1.92
 step_size_s: 0.04
 duration_s: 15.2
-controller: lstm_mpc
+system: lstm_mpc
 sv:
   x0_m: 2.36
   v0_mps: 24.01

@@ -25,7 +25,7 @@ cutin:
   min_ax_sv_mps2: -2.27
 step_size_s: 0.04
 duration_s: 15.4
-controller: lstm_mpc
+system: lstm_mpc
 sv:
   x0_m: 2.185
   v0_mps: 27.65

@@ -26,7 +26,7 @@ cutin:
   min_ax_sv_mps2: -3.06
 step_size_s: 0.04
 duration_s: 16.0
-controller: lstm_mpc
+system: lstm_mpc
 sv:
   x0_m: 62.975
   v0_mps: 29.3

@@ -26,7 +26,7 @@ cutin:
   min_ax_sv_mps2: -2.59
 step_size_s: 0.04
 duration_s: 15.48
-controller: lstm_mpc
+system: lstm_mpc
 sv:
   x0_m: 3.53
   v0_mps: 32.87

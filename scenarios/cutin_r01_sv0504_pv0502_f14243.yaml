@@ -26,7 +26,7 @@ cutin:
   min_ax_sv_mps2: -4.14
 step_size_s: 0.04
 duration_s: 15.24
-controller: lstm_mpc
+system: lstm_mpc
 sv:
   x0_m: 3.31
   v0_mps: 30.71

@@ -26,7 +26,7 @@ cutin:
   min_ax_sv_mps2: -1.78
 step_size_s: 0.04
 duration_s: 15.72
-controller: lstm_mpc
+system: lstm_mpc
 sv:
   x0_m: 3.41
   v0_mps: 34.67

@@ -101,7 +101,7 @@ def make_cutin(folder: Path, name: str, *, gap_at_lc_m: float = 15.0, v_sv_mps: 
         description=f"hand-made cut-in: gap {gap_at_lc_m} m, v_sv {v_sv_mps}, v_pv {v_pv_mps}",
         source=Source("synthetic", "tests/mil_run_support.py", 1, 1, 2,
                       int(round(t_lc_s * 25)), t_lc_s, 25.0, leader_id=3 if leader else 0),
-        step_size_s=h, duration_s=duration_s, controller="mpc",
+        step_size_s=h, duration_s=duration_s, system="mpc",
         sv=SvInit(x_sv0, v_sv_mps, 0.0, length_m), trajectory_file=f"{name}.csv",
         leader=ReplayedVehicle(3, length_m) if leader else None,
         pv=ReplayedVehicle(2, length_m),

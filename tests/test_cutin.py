@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mil.cutins.detect import CutinCriteria, TrackIndex, detect_cutins, lane_changes
+from mil.cutins.detect import CutinThresholds, TrackIndex, detect_cutins, lane_changes
 from mil.cutins.features import cutin_features
 from mil.cutins.scenarios import ScenarioOptions, cutin_scenario
 from mil.errors import ValidationError
@@ -96,13 +96,13 @@ def test_large_gap_is_an_ordinary_lane_change():
     # THW 1.3 s (an ordinary lane change) is not aggressive even though the SV brakes
     assert detect_cutins(cutin_recording(pv_gap_m=39.0)).empty
     # ... but it is with a looser THW bound
-    assert len(detect_cutins(cutin_recording(pv_gap_m=39.0), CutinCriteria(max_thw_s=1.5))) == 1
+    assert len(detect_cutins(cutin_recording(pv_gap_m=39.0), CutinThresholds(max_thw_s=1.5))) == 1
 
 
 def test_sv_that_does_not_brake_is_not_aggressive():
     assert detect_cutins(cutin_recording(sv_brakes=False)).empty
     assert len(detect_cutins(cutin_recording(sv_brakes=False),
-                             CutinCriteria(min_sv_decel_mps2=0.0))) == 1
+                             CutinThresholds(min_sv_decel_mps2=0.0))) == 1
 
 
 def test_pv_returning_at_once_is_not_a_cutin():
@@ -121,7 +121,7 @@ def test_needs_observation_before_and_after():
     # the PV appears only 20 frames before its lane change (study window is 40)
     pv = vehicle(3, 180, 200, sv.loc[180, "x_m"] + 11.5, 29.0, 3, lane_at=[(200, 2)])
     assert detect_cutins(recording(sv, pv)).empty
-    assert len(detect_cutins(recording(sv, pv), CutinCriteria(min_frames_before=20))) == 1
+    assert len(detect_cutins(recording(sv, pv), CutinThresholds(min_frames_before=20))) == 1
 
 
 def test_no_vehicle_behind_means_no_cutin():
@@ -133,14 +133,14 @@ def test_no_vehicle_behind_means_no_cutin():
 
 def test_max_gap_and_ttc_bounds():
     rec = cutin_recording()
-    assert detect_cutins(rec, CutinCriteria(max_gap_m=5.0)).empty
-    assert detect_cutins(rec, CutinCriteria(max_ttc_s=3.0)).empty
-    assert len(detect_cutins(rec, CutinCriteria(max_gap_m=8.0, max_ttc_s=4.0))) == 1
+    assert detect_cutins(rec, CutinThresholds(max_gap_m=5.0)).empty
+    assert detect_cutins(rec, CutinThresholds(max_ttc_s=3.0)).empty
+    assert len(detect_cutins(rec, CutinThresholds(max_gap_m=8.0, max_ttc_s=4.0))) == 1
 
 
 def test_bad_criteria_are_reported_together():
     with pytest.raises(ValidationError) as info:
-        detect_cutins(cutin_recording(), CutinCriteria(max_thw_s=-1.0, min_frames_before=2.5))
+        detect_cutins(cutin_recording(), CutinThresholds(max_thw_s=-1.0, min_frames_before=2.5))
     assert {p.field for p in info.value.problems} == {"max_thw_s", "min_frames_before"}
 
 

@@ -1,7 +1,7 @@
 """Acceptance: `mil extract` finds the cut-ins `mil synth` injected (recall, precision >= 0.95).
 
 The seed (5151) was not used while developing the detection (dev seeds: 11, 12, 13 and the
-shipped-data seeds 2026, 2027); thresholds come from mil.cutins.detect.CutinCriteria's sources,
+shipped-data seeds 2026, 2027); thresholds come from mil.cutins.detect.CutinThresholds's sources,
 not from this test. Match: same recording, SV and PV, lane-change frame within +-25 frames.
 """
 from __future__ import annotations

@@ -111,10 +111,10 @@ def test_extract_fixture_end_to_end(tmp_path: Path, capsys):
 def test_scenarios_dir_and_no_scenarios(tmp_path: Path, capsys):
     out, scen = tmp_path / "out", tmp_path / "elsewhere"
     code, _, err = run_cli(capsys, "extract", str(FIXTURE), "--out", str(out), "--scenarios-dir",
-                           str(scen), "--recordings", "1", "--no-progress", "--controller", "mpc")
+                           str(scen), "--recordings", "1", "--no-progress", "--system", "mpc")
     assert code == 0, err
     assert not (out / "scenarios").exists() and len(list(scen.glob("cutin_*.yaml"))) >= 1
-    assert all("controller: mpc" in p.read_text() for p in scen.glob("*.yaml"))
+    assert all("\nsystem: mpc\n" in p.read_text() for p in scen.glob("*.yaml"))
     out2 = tmp_path / "out2"
     assert run_cli(capsys, "extract", str(FIXTURE), "--out", str(out2), "--no-scenarios",
                    "--no-progress")[0] == 0

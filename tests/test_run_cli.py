@@ -205,9 +205,9 @@ def test_a_crashing_worker_costs_only_its_own_scenario(tmp_path, fmu_dir):
     plan.jobs[1].crash = CrashOnUnpickle()  # the worker dies as it receives this job
     summary = execute(plan, workers=2, progress=False)
     assert summary.exit_code == EXIT_ERROR
-    by = {r["scenario"]: r for r in summary.results}
-    assert by["cutin_1"]["status"] == "ERROR" and "crashed" in by["cutin_1"]["message"]
-    assert [by[f"cutin_{k}"]["status"] for k in (0, 2, 3)] == ["PASS"] * 3
+    by = {r.scenario: r for r in summary.results}
+    assert by["cutin_1"].status == "ERROR" and "crashed" in by["cutin_1"].message
+    assert [by[f"cutin_{k}"].status for k in (0, 2, 3)] == ["PASS"] * 3
     doc = results(tmp_path / "report")
     assert doc["run"]["state"] == "complete" and len(doc["results"]) == 4
     junit_ok(tmp_path / "report" / "junit.xml")
@@ -389,3 +389,24 @@ def test_unreachable_scheduler_is_bad_input(tmp_path, fmu_dir, capsys):
                  "--fmus", str(fmu_dir), "--no-progress"])
     assert code == EXIT_BAD_INPUT and not out.exists()
     assert "cannot reach the Dask scheduler at 'tcp://127.0.0.1:9'" in capsys.readouterr().err
+
+
+def test_the_system_is_read_and_its_wiring_checked_once_in_the_parent(tmp_path, fmu_dir,
+                                                                      monkeypatch):
+    import mil.sim.master
+    import mil.sim.wiring
+
+    make_cutin(tmp_path, "cutin_0", gap_at_lc_m=25.0, v_sv_mps=26.0, v_pv_mps=27.0)
+    system_file = tmp_path / "mine.yaml"
+    system_file.write_text((SYSTEMS_DIR / "mpc.yaml").read_text())
+    plan = prepare([str(tmp_path / "cutin_0.yaml")], systems=[str(system_file)],
+                   out_dir=tmp_path / "report", fmu_paths=built_fmus())
+    system_file.unlink()  # the jobs carry the parsed system, not its path
+
+    def forbidden(*_args, **_kwargs):
+        raise AssertionError("read or checked again after prepare()")
+
+    monkeypatch.setattr(mil.sim.master, "check_wiring", forbidden)
+    monkeypatch.setattr(mil.sim.wiring.FmuInterface, "read", forbidden)
+    summary = execute(plan, workers=0, progress=False)  # the jobs run in this process
+    assert [r.status for r in summary.results] == ["PASS"], summary.results[0].message

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from mil.errors import ValidationError
+from mil.errors import MilDeprecationWarning, ValidationError
 from mil.scenario import (
     KNOWN_CRITERIA,
     ReplayedVehicle,
@@ -47,7 +47,7 @@ def make_scenario(duration_s: float = 2.0, step_s: float = 0.04) -> Scenario:
                       leader_id=9, start_frame=75),
         step_size_s=step_s,
         duration_s=duration_s,
-        controller="lstm_mpc",
+        system="lstm_mpc",
         sv=SvInit(x0_m=100.0, v0_mps=29.0, a0_mps2=0.0, length_m=4.5),
         trajectory_file="cutin_r01_sv0010_pv0011_f00100.csv",
         leader=ReplayedVehicle(id=9, length_m=4.2),
@@ -67,7 +67,7 @@ def good(tmp_path: Path) -> Path:
 def test_round_trip(good: Path):
     s = load_scenario(good)
     ref = make_scenario()
-    assert s.name == ref.name and s.controller == "lstm_mpc"
+    assert s.name == ref.name and s.system == "lstm_mpc"
     assert s.source == ref.source
     assert s.sv == ref.sv and s.pv == ref.pv and s.leader == ref.leader
     assert s.criteria == ref.criteria
@@ -226,12 +226,12 @@ def test_every_problem_reported_at_once(good: Path):
     def change(doc):
         doc["schema"] = "x"
         doc["sv"]["length_m"] = 0
-        del doc["controller"]
+        del doc["system"]
         doc["criteria"]["max_decel_mps2"] = {"threshold": -1}
     with pytest.raises(ValidationError) as info:
         load_scenario(edit_yaml(good, change))
     fields = {p.field for p in info.value.problems}
-    assert {"schema", "sv.length_m", "controller", "criteria.max_decel_mps2.threshold"} <= fields
+    assert {"schema", "sv.length_m", "system", "criteria.max_decel_mps2.threshold"} <= fields
     assert all(p.file == str(good) for p in info.value.problems)
 
 
@@ -256,3 +256,26 @@ def test_write_refuses_invalid_and_writes_nothing(tmp_path: Path):
     with pytest.raises(ValidationError, match="t_s"):
         write_scenario(sc, tmp_path / "out" / "s.yaml")
     assert not (tmp_path / "out").exists()
+
+
+def test_old_field_controller_is_read_with_a_deprecation_warning(good: Path, capsys):
+    text = good.read_text()
+    assert "\nsystem: lstm_mpc\n" in text  # what the writer (and `mil extract`) writes
+    good.write_text(text.replace("\nsystem: lstm_mpc\n", "\ncontroller: mpc\n"))
+    with pytest.warns(MilDeprecationWarning, match=r"'controller' is deprecated, rename it to "
+                      r"'system'") as caught:
+        sc = load_scenario(good)
+    assert sc.system == "mpc" and str(good) in str(caught[0].message)
+    good.write_text(text.replace("\nsystem: lstm_mpc\n", "\nsystem: mpc\ncontroller: mpc\n"))
+    with pytest.raises(ValidationError, match="controller: is the old name of system"):
+        load_scenario(good)
+
+
+def test_mil_prints_the_deprecation_as_one_warning_line(good: Path, tmp_path: Path, capsys):
+    from mil.cli import main
+
+    good.write_text(good.read_text().replace("\nsystem: lstm_mpc\n", "\ncontroller: nosuch\n"))
+    assert main(["run", str(good), "--out", str(tmp_path / "r"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert f"mil run: warning: {good}: the field 'controller' is deprecated" in err
+    assert "FutureWarning" not in err and "nosuch" in err  # the system is still read from it

@@ -18,7 +18,6 @@ Nothing here imports ``mil``: errors are plain ``ValueError`` / ``FileNotFoundEr
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 from pathlib import Path
@@ -190,10 +189,6 @@ def check_speeds(v_sv_mps: float, v_pv_mps: float) -> None:
                              "speeds at standstill are measurement noise and read as 0)")
 
 
-def _sigmoid(x: np.ndarray) -> np.ndarray:
-    # Written with tanh: numerically stable for large |x| and one ufunc call.
-    return 0.5 * (1.0 + np.tanh(0.5 * x))
-
 
 def weight_shapes(n_features: int, fc_units: int, hidden: int, lstm_layers: int, n_outputs: int,
                   head_units: int = 0) -> dict[str, tuple[int, ...]]:
@@ -327,14 +322,6 @@ def _check_weights(weights, expected: dict[str, tuple[int, ...]], where: str) ->
             raise ValueError(f"{where}: {k}: shape {arr.shape}, expected {shape}")
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"{where}: {k}: contains NaN or inf")
-
-
-def resources_hash(resource_dir: str | Path) -> str:
-    """sha256 over weights.npz and meta.json (provenance for reports and FMU caching)."""
-    h = hashlib.sha256()
-    for name in (WEIGHTS_FILE, META_FILE):
-        h.update((Path(resource_dir) / name).read_bytes())
-    return h.hexdigest()
 
 
 class LstmPredictor:

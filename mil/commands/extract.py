@@ -5,7 +5,7 @@ import argparse
 
 HELP = "find aggressive cut-ins in highD(-format) recordings; write events, features, scenarios"
 
-# CLI flag -> CutinCriteria field (defaults and their sources: mil.cutins.detect.CutinCriteria)
+# CLI flag -> CutinThresholds field (defaults and their sources: mil.cutins.detect.CutinThresholds)
 _THRESHOLDS = {
     "max_thw_s": (float, "max THW of the SV to the PV at the lane change [s]"),
     "min_sv_decel_mps2": (float, "min strongest SV deceleration after the lane change [m/s^2]"),
@@ -36,7 +36,7 @@ def _id_list(text: str) -> list[int]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from mil.cutins.detect import CutinCriteria
+    from mil.cutins.detect import CutinThresholds
     from mil.cutins.features import DEFAULT_WINDOW_AFTER, DEFAULT_WINDOW_BEFORE
 
     parser.add_argument("highd_dir", metavar="HIGHD_DIR", help="folder with XX_tracks.csv, ...")
@@ -59,8 +59,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="seed of the draw of car-following windows (default 0)")
     parser.add_argument("--recordings", type=_id_list, metavar="IDS",
                         help="only these recordings, e.g. 1,2,5 or 1-3 (default all)")
-    defaults = CutinCriteria()
-    g = parser.add_argument_group("cut-in thresholds (mil.cutins.detect.CutinCriteria)")
+    defaults = CutinThresholds()
+    g = parser.add_argument_group("cut-in thresholds (mil.cutins.detect.CutinThresholds)")
     for name, (typ, text) in _THRESHOLDS.items():
         # default None: "not given", so that only the flags given override the defaults
         shown = text if "default" in text else f"{text} (default {getattr(defaults, name)})"
@@ -71,7 +71,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help="scenario start before the lane change [s] (default 4.0)")
     s.add_argument("--scenario-after-s", type=float, default=12.0, metavar="S",
                    help="scenario end after the lane change [s] (default 12.0)")
-    s.add_argument("--controller", default="lstm_mpc", help="default system of the scenarios")
+    s.add_argument("--system", default="lstm_mpc", metavar="NAME",
+                   help="the system the scenarios name (their `system:` field)")
+    s.add_argument("--controller", dest="system", help=argparse.SUPPRESS)  # its old name
     s.add_argument("--source-kind", choices=("synthetic", "highd"),
                    help="provenance kind (default: synthetic if HIGHD_DIR has "
                         "injected_cutins.csv, else highd)")
@@ -86,28 +88,28 @@ def run(args) -> int:
     import re
     from pathlib import Path
 
-    from mil.cutins.detect import CutinCriteria
+    from mil.cutins.detect import CutinThresholds
     from mil.cutins.extract import INJECTED_FILE, extract
     from mil.cutins.scenarios import ScenarioOptions
     from mil.errors import Problem, ValidationError
 
     overrides = {k: getattr(args, k) for k in _THRESHOLDS if getattr(args, k) is not None}
-    criteria = CutinCriteria(**overrides)
+    criteria = CutinThresholds(**overrides)
     problems = criteria.problems(source="command line")
     for name in ("scenario_before_s", "scenario_after_s"):
         v = getattr(args, name)
         if not v >= 0 or v > 600:
             problems.append(Problem("command line", "--" + name.replace("_", "-"), f"is {v}",
                                     "seconds in [0, 600]"))
-    if not re.match(r"^[a-z0-9_]+$", args.controller):
-        problems.append(Problem("command line", "--controller", f"is {args.controller!r}",
+    if not re.match(r"^[a-z0-9_]+$", args.system):
+        problems.append(Problem("command line", "--system", f"is {args.system!r}",
                                 "a system name such as mpc, lstm, lstm_mpc, human"))
     if problems:
         raise ValidationError(problems)
     folder = Path(args.highd_dir)
     kind = args.source_kind or ("synthetic" if (folder / INJECTED_FILE).is_file() else "highd")
     options = ScenarioOptions(before_s=args.scenario_before_s, after_s=args.scenario_after_s,
-                              controller=args.controller, source_kind=kind,
+                              system=args.system, source_kind=kind,
                               dataset=args.dataset or str(folder))
     result = extract(folder, args.out, scenarios_dir=args.scenarios_dir, criteria=criteria,
                      window_before=args.window_before, window_after=args.window_after,

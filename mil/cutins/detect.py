@@ -4,7 +4,7 @@ A cut-in is a lane change of a vehicle (the PV) into the lane of a vehicle behin
 SV) such that the SV's ``preceding_id`` becomes the PV at the lane-change frame (the first
 frame with the PV's centre in the new lane, highD's ``laneId`` convention). It is
 *aggressive* when it leaves the SV a short time headway and the SV has to brake
-(:class:`CutinCriteria`, every threshold documented with its source).
+(:class:`CutinThresholds`, every threshold documented with its source).
 
 Everything works on whole columns (numpy fancy indexing through :class:`TrackIndex`), never
 on one row at a time: a full highD recording (~350,000 rows) is screened in ~10 ms.
@@ -33,7 +33,7 @@ EVENT_COLUMNS = (
 
 
 @dataclass(frozen=True)
-class CutinCriteria:
+class CutinThresholds:
     """What makes a lane change an aggressive cut-in. Frames are at the recording's rate.
 
     Defaults and their sources:
@@ -83,7 +83,7 @@ class CutinCriteria:
             out.append(Problem(source, "decel_window_s", "is 0", "a window > 0 s"))
         return out
 
-    def validate(self) -> CutinCriteria:
+    def validate(self) -> CutinThresholds:
         problems = self.problems()
         if problems:
             raise ValidationError(problems)
@@ -180,14 +180,14 @@ def lane_changes(tracks: pd.DataFrame) -> pd.DataFrame:
     })
 
 
-def detect_cutins(recording, criteria: CutinCriteria | None = None,
+def detect_cutins(recording, criteria: CutinThresholds | None = None,
                   index: TrackIndex | None = None) -> pd.DataFrame:
     """The aggressive cut-ins of one recording, one row per event (columns EVENT_COLUMNS).
 
     ``recording`` is a :class:`mil.highd.Recording` (or anything with ``recording_id``,
     ``frame_rate_hz`` and normalised ``tracks``).
     """
-    crit = (criteria or CutinCriteria()).validate()
+    crit = (criteria or CutinThresholds()).validate()
     tr = recording.tracks
     rid = int(recording.recording_id)
     fps = float(recording.frame_rate_hz)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from mil.cutins.detect import EVENT_COLUMNS, CutinCriteria, TrackIndex, detect_cutins
+from mil.cutins.detect import EVENT_COLUMNS, CutinThresholds, TrackIndex, detect_cutins
 from mil.cutins.features import (
     DEFAULT_WINDOW_AFTER,
     DEFAULT_WINDOW_BEFORE,
@@ -46,7 +46,7 @@ class ExtractResult:
     following_features: pd.DataFrame = field(default_factory=pd.DataFrame)
 
 
-def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinCriteria | None = None,
+def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinThresholds | None = None,
                 window_before: int = DEFAULT_WINDOW_BEFORE,
                 window_after: int = DEFAULT_WINDOW_AFTER,
                 scenario_options: ScenarioOptions | None = None,
@@ -66,7 +66,7 @@ def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinCriteria | None 
     from mil import highd  # reader: the only place that knows highD's names
 
     folder = Path(highd_dir)
-    crit = (criteria or CutinCriteria()).validate()
+    crit = (criteria or CutinThresholds()).validate()
     problems = []
     for name, value in (("window_before", window_before), ("window_after", window_after),
                         ("car_following", car_following),
@@ -179,7 +179,7 @@ def write_outputs(result: ExtractResult, out_dir: str | os.PathLike,
 
 def extract(highd_dir: str | os.PathLike, out_dir: str | os.PathLike, *,
             scenarios_dir: str | os.PathLike | None = None,
-            criteria: CutinCriteria | None = None,
+            criteria: CutinThresholds | None = None,
             window_before: int = DEFAULT_WINDOW_BEFORE, window_after: int = DEFAULT_WINDOW_AFTER,
             scenario_options: ScenarioOptions | None = None,
             recordings: Iterable[int] | None = None, with_scenarios: bool = True,
@@ -196,7 +196,7 @@ def extract(highd_dir: str | os.PathLike, out_dir: str | os.PathLike, *,
     observed), ``out_dir/extract.json`` (settings and counts) and one scenario per event in
     ``scenarios_dir`` (default ``out_dir/scenarios``).
     """
-    crit = criteria or CutinCriteria()
+    crit = criteria or CutinThresholds()
     result = find_cutins(highd_dir, criteria=crit, window_before=window_before,
                          window_after=window_after, scenario_options=scenario_options,
                          recordings=recordings, with_scenarios=with_scenarios, progress=progress,

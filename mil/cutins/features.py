@@ -11,8 +11,6 @@ import pandas as pd
 
 from mil.cutins.detect import TrackIndex
 
-#: The study's window (40 frames before and after the lane change).
-STUDY_WINDOW_FRAMES = 40
 #: Default window of features.csv: 4 s each side at 25 Hz, so that training can build a
 #: history of up to ~2 s before any frame it predicts from and targets up to 3 s ahead.
 DEFAULT_WINDOW_BEFORE = 100

@@ -24,7 +24,7 @@ class ScenarioOptions:
 
     before_s: float = 4.0  # scenario start before the lane change [s] (clipped to the SV's track)
     after_s: float = 12.0  # scenario end after the lane change [s]: an ACC re-opens the gap in ~10 s
-    controller: str = "lstm_mpc"  # default system of the scenario (`mil run --system` overrides)
+    system: str = "lstm_mpc"  # the scenario's system (`mil run --system` overrides it)
     source_kind: str = "synthetic"  # "synthetic" | "highd"
     dataset: str = ""  # provenance text written to source.dataset
 
@@ -187,7 +187,7 @@ def cutin_scenario(recording, event: pd.Series, options: ScenarioOptions | None 
         ),
         step_size_s=round(1.0 / fps, 9),
         duration_s=round((end - start) / fps, 9),
-        controller=opt.controller,
+        system=opt.system,
         sv=SvInit(x0_m=float(s["x"][0]), v0_mps=float(s["v"][0]), a0_mps2=float(s["a"][0]),
                   length_m=float(event["len_sv_m"]), v_set_mps=float(s["v"][0])),
         trajectory_file=f"{name}.csv",

@@ -9,6 +9,7 @@ the others.
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -18,13 +19,13 @@ import pandas as pd
 import yaml
 
 from mil.criteria import SEVERITIES, SEVERITY_KEY
-from mil.errors import Problem, ValidationError, printable
+from mil.errors import MilDeprecationWarning, Problem, ValidationError, printable
 from mil.scenario.model import (
-    _CONTROLLER_RE,
     _IN_LANE_COLUMNS,
     _LENGTH_RANGE_M,
     _NAME_RE,
     _SPEED_COLUMNS,
+    _SYSTEM_RE,
     _T_TOL_S,
     KNOWN_CRITERIA,
     SCHEMA,
@@ -65,6 +66,21 @@ def _external_allowed(flag: bool | None) -> bool:
     return os.environ.get(ALLOW_EXTERNAL_ENV, "").strip().lower() in ("1", "yes", "true", "on")
 
 
+def _system_key(doc: dict, ck: Checker) -> str:
+    """``system``, or the deprecated ``controller`` of older files (with a warning)."""
+    if "controller" not in doc:
+        return "system"
+    if "system" in doc:
+        ck.add("controller", "is the old name of system, and system is given too",
+               "only system")
+        return "system"
+    warnings.warn(MilDeprecationWarning(
+        f"{ck.file}: the field 'controller' is deprecated, rename it to 'system' (it names "
+        "the system the scenario runs under); files with 'controller' are still read"),
+        stacklevel=3)
+    return "controller"
+
+
 def _check_document(doc: Any, ck: Checker) -> dict[str, Any]:
     """Validate the YAML document; returns the parsed (possibly partial) values."""
     out: dict[str, Any] = {}
@@ -75,7 +91,8 @@ def _check_document(doc: Any, ck: Checker) -> dict[str, Any]:
     if schema != SCHEMA:
         ck.add("schema", "is missing" if schema is None else f"is {shorten(schema)}", repr(SCHEMA))
     known_top = {"schema", "name", "description", "source", "cutin", "step_size_s",
-                 "duration_s", "controller", "sv", "trajectory", "vehicles", "criteria"}
+                 "duration_s", "system", "controller", "sv", "trajectory", "vehicles",
+                 "criteria"}
     for key in doc:
         if key not in known_top:
             ck.add(printable(key, 80), "is not a field of mil.scenario/1",
@@ -91,8 +108,8 @@ def _check_document(doc: Any, ck: Checker) -> dict[str, Any]:
                                    lo_open=True, unit=" s")
     out["duration_s"] = ck.number(doc, "duration_s", "duration_s", lo=0.0, hi=3600.0,
                                   lo_open=True, unit=" s")
-    out["controller"] = ck.string(doc, "controller", "controller", pattern=_CONTROLLER_RE,
-                                  expected="a system name such as mpc, lstm, lstm_mpc, human")
+    out["system"] = ck.string(doc, _system_key(doc, ck), "system", pattern=_SYSTEM_RE,
+                              expected="a system name such as mpc, lstm, lstm_mpc, human")
     out["trajectory"] = ck.string(doc, "trajectory", "trajectory",
                                   expected="a CSV path relative to the YAML file")
     _check_source(doc, ck, out)
@@ -331,7 +348,7 @@ def _check_values(df: pd.DataFrame, tck: Checker, step_size_s: float | None,
                 f"a last value >= duration_s = {duration_s:g} s")
 
 
-def _parse(path: Path, allow_external: bool = False) -> tuple[Scenario | None, list[Problem]]:
+def _read_scenario_file(path: Path, allow_external: bool = False) -> tuple[Scenario | None, list[Problem]]:
     ck = Checker(path)
     ok, doc = load_yaml(path, "scenario", ck)
     if not ok:
@@ -360,7 +377,7 @@ def _parse(path: Path, allow_external: bool = False) -> tuple[Scenario | None, l
         ),
         step_size_s=v["step_size_s"],
         duration_s=v["duration_s"],
-        controller=v["controller"],
+        system=v["system"],
         sv=SvInit(**v["sv"]),
         trajectory_file=v["trajectory"],
         leader=None if v.get("leader") is None else ReplayedVehicle(**v["leader"]),
@@ -379,7 +396,7 @@ def load_scenario(path: str | os.PathLike, *,
 
     The trajectory must lie in the scenario's folder unless ``allow_external_trajectories``
     (default: the environment variable ``MIL_ALLOW_EXTERNAL_TRAJECTORIES``)."""
-    scenario, problems = _parse(Path(path), _external_allowed(allow_external_trajectories))
+    scenario, problems = _read_scenario_file(Path(path), _external_allowed(allow_external_trajectories))
     if problems:
         raise ValidationError(problems)
     assert scenario is not None  # internal invariant, not user input
@@ -394,7 +411,7 @@ def load_scenarios(paths: Iterable[str | os.PathLike], *,
     loaded: list[Scenario] = []
     errors: list[ValidationError] = []
     for p in paths:
-        scenario, problems = _parse(Path(p), allow)
+        scenario, problems = _read_scenario_file(Path(p), allow)
         if problems:
             errors.append(ValidationError(problems))
         else:

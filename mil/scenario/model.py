@@ -51,7 +51,7 @@ KNOWN_CRITERIA: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = criteria_pa
 
 SOURCE_KINDS = ("synthetic", "highd")
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
-_CONTROLLER_RE = re.compile(r"^[a-z0-9_]+$")
+_SYSTEM_RE = re.compile(r"^[a-z0-9_]+$")
 _LENGTH_RANGE_M = (0.0, 30.0)  # exclusive low: no vehicle is longer than a 30 m road train
 _T_TOL_S = 1e-6  # tolerance on the trajectory's time grid (CSV round-off)
 
@@ -102,7 +102,7 @@ class Scenario:
     source: Source
     step_size_s: float
     duration_s: float
-    controller: str
+    system: str  # the system it runs under unless `mil run --system` says otherwise
     sv: SvInit
     trajectory_file: str  # relative to the YAML file
     leader: ReplayedVehicle | None
@@ -140,7 +140,7 @@ class Scenario:
             {
                 "step_size_s": _f(self.step_size_s),
                 "duration_s": _f(self.duration_s),
-                "controller": self.controller,
+                "system": self.system,
                 "sv": {
                     "x0_m": _f(self.sv.x0_m),
                     "v0_mps": _f(self.sv.v0_mps),

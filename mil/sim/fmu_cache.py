@@ -10,7 +10,6 @@ from pathlib import Path
 
 from fmus.build import file_sha256
 from mil.errors import InputError
-from mil.sim.wiring import FmuInterface
 
 FMI_STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 
@@ -24,7 +23,7 @@ def _cleanup_extracted() -> None:
 
 
 class _LoadedFmu:
-    """One FMU extracted in this process: model description, interface, reusable slaves."""
+    """One FMU extracted in this process: model description and reusable slaves."""
 
     def __init__(self, name: str, path: Path, sha: str):
         global _EXTRACT_ROOT
@@ -43,7 +42,6 @@ class _LoadedFmu:
         self.md = read_model_description(str(self.unzip_dir))
         if self.md.coSimulation is None:
             raise InputError("FMU has no co-simulation interface", file=str(path))
-        self.interface = FmuInterface.read(name, self.unzip_dir / "modelDescription.xml")
         self.slaves: dict[str, _Slave] = {}
 
     def slave(self, instance: str) -> _Slave:

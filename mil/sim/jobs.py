@@ -1,23 +1,34 @@
 """What a worker runs: one :class:`Job` (a scenario under a system) simulated by the master
-and judged by the criteria, returned as a plain, JSON-friendly result dict.
+and judged by the criteria, returned as a :class:`JobResult`.
 
-Everything a job needs travels with it (the scenario object, the system file's text, the
-FMU paths and hashes; FMU bytes too when workers run on other machines).
+Everything a job needs travels with it: the scenario object, the parsed system and the
+interfaces of its FMUs (both checked once, in the parent: a worker neither re-reads the
+system file nor re-checks the wiring), the FMU paths and hashes; FMU bytes too when workers
+run on other machines.
 """
 from __future__ import annotations
 
 import math
 import os
+import shutil
 import tempfile
 import time
 import traceback
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
+from multiprocessing import util
 from pathlib import Path
 
 import numpy as np
 
+from fmus.plant.plant_core import TIME_SENTINEL_S
+from mil.criteria import CRITERIA, Trace, evaluate
 from mil.criteria.base import ERROR, FAIL, PASS, REQUIRED, run_status  # noqa: F401 (re-export)
+from mil.scenario.model import derived_series
+from mil.sim.fmu_cache import file_sha256
+from mil.sim.master import CoSimulation
+from mil.sim.system import System
+from mil.sim.wiring import FmuInterface
 
 #: Signals kept for the per-scenario plots (canonical names, mil.criteria.SIGNALS).
 PLOT_SIGNALS = ("t_s", "gap_m", "pv_d_m", "v_mps", "v_human_mps", "pv_v_mps", "leader_v_mps",
@@ -33,28 +44,93 @@ class Job:
     index: int
     scenario: object  # mil.scenario.Scenario (validated in the parent)
     scenario_hash: str
-    system_name: str
-    system_path: str
-    system_text: str  # the system file as read by the parent
+    system: System  # parsed and wiring-checked in the parent
+    system_sha256: str  # of the system file: keys the worker's CoSimulation cache
+    interfaces: dict[str, FmuInterface]  # FMU name -> interface the wiring was checked on
     fmu_paths: dict[str, str]
     fmu_hashes: dict[str, str]
     seed: int = 0
 
     @property
+    def system_name(self) -> str:
+        return self.system.name
+
+    @property
     def key(self) -> str:
-        return f"{self.scenario.name}@{self.system_name}"
+        return f"{self.scenario.name}@{self.system.name}"
+
+
+@dataclass
+class JobResult:
+    """The outcome of one job, as the report and ``results.json`` show it (:meth:`to_dict`).
+
+    ``status`` PASS/FAIL/ERROR; ``verdicts`` one dict per criterion (mil.criteria
+    ``Verdict.to_dict()``); ``metrics`` criterion name -> value of the verdicts judged;
+    ``series`` the plot signals; ``outputs`` every FMU output by "instance.variable" (the
+    report writes it to the trace CSV), None when the run did not get that far."""
+
+    index: int
+    scenario: str
+    system: str
+    scenario_file: str | None
+    scenario_hash: str
+    description: str
+    lane_change_time_s: float
+    duration_s: float
+    step_size_s: float
+    worker_pid: int | None
+    status: str
+    message: str
+    verdicts: list[dict]
+    warnings: list[str] = field(default_factory=list)  # advisory criteria not met
+    collision: dict | None = None  # {t_s, impact_speed_mps} of the first contact
+    metrics: dict[str, object] = field(default_factory=dict)
+    series: dict[str, list] = field(default_factory=dict)
+    outputs: dict[str, np.ndarray] | None = None
+    log: list[str] = field(default_factory=list)
+    wall_s: float = 0.0
+    cpu_s: float | None = None
+    sim_wall_s: float = 0.0
+    steps: int = 0
+    simulated_s: float = 0.0
+
+    @classmethod
+    def error(cls, job: Job, message: str, *, why_not_judged: str | None = None,
+              worker_pid: int | None = None, **details) -> JobResult:
+        """An ERROR result: every criterion "not judged: <why_not_judged or message>"."""
+        why = why_not_judged or message
+        return cls(**_job_fields(job), worker_pid=worker_pid, status=ERROR, message=message,
+                   verdicts=[_error_verdict(n, f"not judged: {why}")
+                             for n in job.scenario.criteria], **details)
+
+    def to_dict(self) -> dict:
+        """The plain, JSON-friendly dict the report writer takes (``outputs`` only when
+        there are outputs)."""
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        if d["outputs"] is None:
+            del d["outputs"]
+        return d
+
+
+def _job_fields(job: Job) -> dict:
+    """The fields of a result that come from its job."""
+    sc = job.scenario
+    return {"index": job.index, "scenario": sc.name, "system": job.system.name,
+            "scenario_file": str(sc.path) if sc.path else None,
+            "scenario_hash": job.scenario_hash, "description": sc.description,
+            "lane_change_time_s": float(sc.source.lane_change_time_s),
+            "duration_s": float(sc.duration_s), "step_size_s": float(sc.step_size_s)}
 
 
 # --- executed in the worker -------------------------------------------------------------
 
-_COSIMS: dict[tuple, object] = {}
+_COSIMS: dict[tuple, CoSimulation] = {}
 _BLOB_DIR: Path | None = None
 
 
 def _fmu_paths_here(job: Job, blobs: Mapping[str, bytes] | None) -> dict[str, str]:
     """FMU paths usable in this process: the job's, or written from shipped bytes."""
     global _BLOB_DIR
-    from mil.sim.fmu_cache import file_sha256
 
     paths = {}
     for name, path in job.fmu_paths.items():
@@ -66,9 +142,6 @@ def _fmu_paths_here(job: Job, blobs: Mapping[str, bytes] | None) -> dict[str, st
         if blobs is None or name not in blobs:
             raise FileNotFoundError(f"FMU {name} not found at {path} on this worker")
         if _BLOB_DIR is None:
-            import shutil
-            from multiprocessing import util
-
             _BLOB_DIR = Path(tempfile.mkdtemp(prefix="mil-fmu-blobs-"))
             util.Finalize(None, shutil.rmtree, args=(str(_BLOB_DIR), True), exitpriority=10)
         q = _BLOB_DIR / f"{name}-{sha[:16]}.fmu"
@@ -81,54 +154,30 @@ def _fmu_paths_here(job: Job, blobs: Mapping[str, bytes] | None) -> dict[str, st
 def cleanup_blobs() -> None:
     """Remove this process's folder of shipped FMU bytes (if any)."""
     if _BLOB_DIR is not None:
-        import shutil
-
         shutil.rmtree(_BLOB_DIR, ignore_errors=True)
 
 
-def _cosim(job: Job, blobs: Mapping[str, bytes] | None):
+def _cosim(job: Job, blobs: Mapping[str, bytes] | None) -> CoSimulation:
     """This process's CoSimulation for the job's system (FMUs extracted once, reused)."""
-    from mil.sim.master import CoSimulation
-    from mil.sim.system import parse_system_text
-
-    key = (job.system_path, job.system_text, tuple(sorted(job.fmu_hashes.items())))
+    key = (str(job.system.path), job.system_sha256, tuple(sorted(job.fmu_hashes.items())))
     if key not in _COSIMS:
-        system = parse_system_text(job.system_text, job.system_path)
-        _COSIMS[key] = CoSimulation(system, _fmu_paths_here(job, blobs))
+        _COSIMS[key] = CoSimulation(job.system, _fmu_paths_here(job, blobs), job.interfaces)
     return _COSIMS[key]
 
 
-def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict | None:
+def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> JobResult | None:
     """Simulate and judge one job; never raises for a simulation problem (status ERROR).
 
     None when Ctrl-C stopped the run before it finished."""
-    from mil.criteria import Trace, evaluate
-
     t0, cpu0 = time.perf_counter(), time.process_time()
     sc = job.scenario
-    base = {
-        "index": job.index,
-        "scenario": sc.name,
-        "system": job.system_name,
-        "scenario_file": str(sc.path) if sc.path else None,
-        "scenario_hash": job.scenario_hash,
-        "description": sc.description,
-        "lane_change_time_s": float(sc.source.lane_change_time_s),
-        "duration_s": float(sc.duration_s),
-        "step_size_s": float(sc.step_size_s),
-        "worker_pid": os.getpid(),
-    }
     try:
-        cosim = _cosim(job, blobs)
-        res = cosim.run(sc)
+        res = _cosim(job, blobs).run(sc)
     except Exception as exc:  # noqa: BLE001 - whatever broke, this job is an ERROR
-        return {**base, "status": ERROR, "message": f"{type(exc).__name__}: {exc}",
-                "warnings": [], "collision": None,
-                "verdicts": [_error_verdict(n, "not judged: the run did not start")
-                             for n in sc.criteria],
-                "metrics": {}, "series": {}, "log": traceback.format_exc().splitlines()[-20:],
-                "wall_s": time.perf_counter() - t0, "sim_wall_s": 0.0, "steps": 0,
-                "simulated_s": 0.0}
+        return JobResult.error(job, f"{type(exc).__name__}: {exc}",
+                               why_not_judged="the run did not start", worker_pid=os.getpid(),
+                               log=traceback.format_exc().splitlines()[-20:],
+                               wall_s=time.perf_counter() - t0)
     if res.status == "interrupted":
         return None  # unfinished: not a result
     trace = Trace(_with_scenario_signals(res.signals, sc, len(res.t_s)), float(sc.step_size_s),
@@ -142,26 +191,19 @@ def run_job(job: Job, blobs: Mapping[str, bytes] | None = None) -> dict | None:
     else:
         verdicts = [_error_verdict(n, f"not judged: {res.message}") for n in sc.criteria]
         status, message = ERROR, res.message
-    metrics = {v["name"]: v["value"] for v in verdicts if v["status"] != ERROR}
     contact = trace.collision_facts()
-    return {
-        **base,
-        "status": status,
-        "message": message,
-        "warnings": warnings,
-        "collision": None if contact is None else {"t_s": contact[0],
-                                                   "impact_speed_mps": contact[1]},
-        "verdicts": verdicts,
-        "metrics": metrics,
-        "series": _series_for_plot(trace.signals),
-        "outputs": {"t_s": res.t_s, **res.outputs},  # every output; the report writes a CSV
-        "log": res.log[-50:],
-        "wall_s": time.perf_counter() - t0,
-        "cpu_s": time.process_time() - cpu0,
-        "sim_wall_s": res.wall_s,
-        "steps": res.steps,
-        "simulated_s": res.steps * float(sc.step_size_s),
-    }
+    return JobResult(
+        **_job_fields(job), worker_pid=os.getpid(), status=status, message=message,
+        warnings=warnings,
+        collision=None if contact is None else {"t_s": contact[0],
+                                                "impact_speed_mps": contact[1]},
+        verdicts=verdicts,
+        metrics={v["name"]: v["value"] for v in verdicts if v["status"] != ERROR},
+        series=_series_for_plot(trace.signals),
+        outputs={"t_s": res.t_s, **res.outputs},  # every output; the report writes a CSV
+        log=res.log[-50:], wall_s=time.perf_counter() - t0,
+        cpu_s=time.process_time() - cpu0, sim_wall_s=res.wall_s, steps=res.steps,
+        simulated_s=res.steps * float(sc.step_size_s))
 
 
 def _verdict_text(v: dict) -> str:
@@ -176,8 +218,6 @@ def _verdict_text(v: dict) -> str:
 
 
 def _error_verdict(name: str, message: str) -> dict:
-    from mil.criteria import CRITERIA
-
     severity = CRITERIA[name].severity if name in CRITERIA else REQUIRED
     return {"name": name, "status": ERROR, "severity": severity, "value": None,
             "threshold": None, "comparison": "", "unit": "", "message": message}
@@ -194,8 +234,6 @@ def _with_scenario_signals(signals: Mapping[str, np.ndarray], sc, rows: int) -> 
     out = dict(signals)
     traj = sc.trajectory
     if "pv_acquired" not in out:
-        from mil.scenario.model import derived_series
-
         out["pv_acquired"] = derived_series(sc, "pv_acquired")[:rows]
     for name, col in (("leader_v_mps", "leader_v_mps"), ("pv_v_mps", "pv_v_mps"),
                       ("pv_in_lane", "pv_in_lane"), ("a_human_mps2", "sv_a_mps2"),
@@ -208,8 +246,6 @@ def _with_scenario_signals(signals: Mapping[str, np.ndarray], sc, rows: int) -> 
 
 
 def _series_for_plot(signals: Mapping[str, np.ndarray]) -> dict[str, list]:
-    from fmus.plant.plant_core import TIME_SENTINEL_S
-
     out: dict[str, list] = {}
     has = signals.get("has_target")
     for name in PLOT_SIGNALS:
@@ -224,18 +260,6 @@ def _series_for_plot(signals: Mapping[str, np.ndarray]) -> dict[str, list]:
     return out
 
 
-def crash_result(job: Job, message: str) -> dict:
-    sc = job.scenario
-    return {
-        "index": job.index, "scenario": sc.name, "system": job.system_name,
-        "scenario_file": str(sc.path) if sc.path else None, "scenario_hash": job.scenario_hash,
-        "description": sc.description,
-        "lane_change_time_s": float(sc.source.lane_change_time_s),
-        "duration_s": float(sc.duration_s), "step_size_s": float(sc.step_size_s),
-        "status": ERROR, "message": message, "warnings": [], "collision": None,
-        "verdicts": [_error_verdict(n, f"not judged: {message}") for n in sc.criteria],
-        "metrics": {}, "series": {}, "log": [], "wall_s": 0.0, "sim_wall_s": 0.0,
-        "steps": 0, "simulated_s": 0.0, "worker_pid": None,
-    }
-
-
+def crash_result(job: Job, message: str) -> JobResult:
+    """The result of a job whose worker failed (crashed, or the result did not arrive)."""
+    return JobResult.error(job, message)

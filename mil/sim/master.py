@@ -39,7 +39,7 @@ from mil.errors import InputError, Problem, ValidationError
 from mil.scenario.model import derived_series, is_derived
 from mil.sim.fmu_cache import FMI_STATUS, _LoadedFmu, _Slave, check_status, file_sha256, load_fmu
 from mil.sim.system import System, Value
-from mil.sim.wiring import FmuInterface, step_order
+from mil.sim.wiring import FmuInterface, check_wiring, step_order
 
 _STOP = False  # set by Ctrl-C (mil.sim.pool): the run in progress ends as "interrupted"
 
@@ -148,23 +148,27 @@ class CoSimulation:
     """A system bound to its built FMUs; :meth:`run` simulates one scenario.
 
     ``fmu_paths``: FMU name (as in the system's ``fmus.<inst>.fmu``) → path of the built
-    ``.fmu`` (what :func:`fmus.build.build_all` returns).
+    ``.fmu`` (what :func:`fmus.build.build_all` returns). ``interfaces``: the FMUs'
+    interfaces the system's wiring was already checked against (``mil run`` checks once, in
+    the parent, and ships them with each job); without them the model descriptions are read
+    from the archives and the wiring is checked here.
     """
 
-    def __init__(self, system: System, fmu_paths: Mapping[str, str | Path]):
-        from mil.sim.system import check_wiring
-
+    def __init__(self, system: System, fmu_paths: Mapping[str, str | Path],
+                 interfaces: Mapping[str, FmuInterface] | None = None):
         self.system = system
         missing = sorted({s.fmu for s in system.fmus.values()} - set(fmu_paths))
         if missing:
             raise InputError(f"no built FMU for {', '.join(missing)}", file=str(system.path))
         self.fmu_paths = {spec.fmu: Path(fmu_paths[spec.fmu]) for spec in system.fmus.values()}
-        # The model descriptions are read from the archives; extracting and loading the
-        # shared libraries waits for the first run (worker processes, not the parent).
-        self.interfaces = {n: FmuInterface.read(n, p) for n, p in self.fmu_paths.items()}
-        problems = check_wiring(system, self.interfaces)
-        if problems:
-            raise ValidationError(problems)
+        if interfaces is None:
+            # Extracting and loading the shared libraries waits for the first run (worker
+            # processes, not the parent).
+            interfaces = {n: FmuInterface.read(n, p) for n, p in self.fmu_paths.items()}
+            problems = check_wiring(system, interfaces)
+            if problems:
+                raise ValidationError(problems)
+        self.interfaces = {n: interfaces[n] for n in self.fmu_paths}
         self.order = step_order(system, self.interfaces)
         self._loaded: dict[str, _LoadedFmu] | None = None
 

@@ -2,39 +2,65 @@
 plan the jobs (:func:`prepare`), run them and write the report (:func:`execute`)."""
 from __future__ import annotations
 
+import glob
+import json
+import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass
+from datetime import datetime, timezone
 from pathlib import Path
 
-from mil.sim.jobs import ERROR, FAIL, PASS, Job
+from fmus import build
+from mil.errors import (
+    EXIT_BAD_INPUT,
+    EXIT_ERROR,
+    EXIT_FAIL,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    InputError,
+    Problem,
+    ValidationError,
+    printable,
+)
+from mil.report import ReportWriter, RunInfo
+from mil.scenario import load_scenarios
+from mil.sim.fmu_cache import file_sha256
+from mil.sim.fmu_check import check_fmus
+from mil.sim.jobs import ERROR, FAIL, PASS, Job, JobResult
+from mil.sim.master import CoSimulation, scenario_hash
 from mil.sim.pool import run_jobs
+from mil.sim.system import System, load_system, system_path
+from mil.sim.wiring import FmuInterface, check_wiring
 
 # --- the whole `mil run` ------------------------------------------------------------------
 
 
 @dataclass
 class RunSummary:
+    """What `mil run` did: the report, every result, and its exit code."""
+
     out_dir: Path
     index_html: Path
-    results: list[dict]
+    results: list[JobResult]
     interrupted: bool
     input_errors: list[dict]
     exit_code: int
 
     def text(self) -> str:
+        """The summary `mil run` prints: counts per status, per system when several."""
         n = len(self.results)
-        c = {s: sum(r["status"] == s for r in self.results) for s in (PASS, FAIL, ERROR)}
+        c = {s: sum(r.status == s for r in self.results) for s in (PASS, FAIL, ERROR)}
         rate = f"{100 * c[PASS] / n:.1f} %" if n else "–"
         head = "interrupted: " if self.interrupted else ""
         n_bad = len({e["file"] for e in self.input_errors})
         extra = f", {n_bad} bad input file{'s' if n_bad != 1 else ''}" if n_bad else ""
         lines = [f"{head}{n} runs: {c[PASS]} passed, {c[FAIL]} failed, {c[ERROR]} errors "
                  f"(pass rate {rate}){extra}"]
-        systems = sorted({r["system"] for r in self.results})
+        systems = sorted({r.system for r in self.results})
         if len(systems) > 1:
             for name in systems:
-                rs = [r for r in self.results if r["system"] == name]
-                k = {s: sum(r["status"] == s for r in rs) for s in (PASS, FAIL, ERROR)}
+                rs = [r for r in self.results if r.system == name]
+                k = {s: sum(r.status == s for r in rs) for s in (PASS, FAIL, ERROR)}
                 lines.append(f"  {name}: {k[PASS]} passed, {k[FAIL]} failed, {k[ERROR]} errors "
                              f"of {len(rs)}")
         return "\n".join(lines)
@@ -42,10 +68,6 @@ class RunSummary:
 
 def expand_patterns(patterns: list[str]) -> list[Path]:
     """Scenario files named by paths, folders (their *.yaml) or glob patterns, sorted."""
-    import glob
-
-    from mil.errors import InputError
-
     files: list[Path] = []
     for pat in patterns:
         p = Path(pat)
@@ -71,8 +93,6 @@ def expand_patterns(patterns: list[str]) -> list[Path]:
 
 
 def _default_out_dir() -> Path:
-    from datetime import datetime, timezone
-
     base = Path("reports") / datetime.now(timezone.utc).strftime("run-%Y%m%d-%H%M%S")
     out, k = base, 2
     while out.exists():
@@ -102,51 +122,13 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
     listing every problem (exit code 2), unless ``keep_going`` (malformed scenario files
     are then listed as input errors and the rest runs). Prebuilt ``fmu_paths`` are checked
     as archives first (:func:`mil.sim.fmu_check.check_fmus`). A trajectory outside its
-    scenario's folder is an error unless ``allow_external_trajectories``.
+    scenario's folder is an error unless ``allow_external_trajectories``. Each system file
+    is read once and its wiring checked once, here; the jobs carry the result.
     """
-    from mil.errors import InputError, Problem, ValidationError
-    from mil.report import RunInfo
-    from mil.scenario import load_scenarios
-    from mil.sim.fmu_cache import file_sha256
-    from mil.sim.fmu_check import check_fmus
-    from mil.sim.master import CoSimulation, scenario_hash
-    from mil.sim.system import load_system, system_path
-
-    files = expand_patterns(patterns)
-    scenarios, errors = load_scenarios(
-        files, allow_external_trajectories=allow_external_trajectories)
-    problems = [p for e in errors for p in e.problems]
-    by_name: dict[str, str] = {}
-    unique = []
-    for sc in scenarios:  # names key the report pages and the JUnit test cases
-        if sc.name in by_name:
-            problems.append(Problem(str(sc.path), "name", f"scenario name {sc.name!r} is "
-                                    f"also used by {by_name[sc.name]}", "unique names"))
-        else:
-            by_name[sc.name] = str(sc.path)
-            unique.append(sc)
-    scenarios = unique
+    scenarios, problems = _load_scenarios(patterns, allow_external_trajectories)
     input_errors = [{"file": p.file, "message": str(p)} for p in problems]
-
-    names = list(dict.fromkeys(systems)) if systems else sorted({s.controller for s in scenarios})
-    sys_problems: list[Problem] = []
-    parsed = {}
-    for name in names:
-        try:
-            parsed[name] = load_system(system_path(name))  # the document alone
-        except ValidationError as exc:
-            sys_problems += exc.problems
-        except InputError as exc:  # unknown system name, unreadable file
-            sys_problems.append(Problem(exc.file or str(name), "--system" if systems else "system",
-                                        exc.message))
-        except Exception as exc:  # noqa: BLE001 - an unreadable file, whatever the reason
-            sys_problems.append(Problem(str(name), "--system" if systems else "system", str(exc)))
-    seen: dict[str, str] = {}
-    for s in parsed.values():
-        if s.name in seen:
-            sys_problems.append(Problem(str(s.path), "name", f"system name {s.name!r} is also "
-                                        f"used by {seen[s.name]}", "distinct system names"))
-        seen[s.name] = str(s.path)
+    names = list(dict.fromkeys(systems)) if systems else sorted({s.system for s in scenarios})
+    parsed, sys_problems = _load_systems(names, "--system" if systems else "system")
     if sys_problems or (problems and not keep_going):
         raise ValidationError(problems + sys_problems)
 
@@ -157,19 +139,14 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
                                           for f in s.fmus.values()})
     fmu_paths = {k: Path(v) for k, v in fmu_paths.items()}
     interfaces = _read_interfaces(fmu_paths)
-    loaded = {}
-    for name, s in parsed.items():
-        try:
-            loaded[name] = load_system(s.path, interfaces)
-        except ValidationError as exc:
-            sys_problems += exc.problems
-    if sys_problems:
-        raise ValidationError(sys_problems)
+    wiring = [p for s in parsed.values() for p in check_wiring(s, interfaces)]
+    if wiring:
+        raise ValidationError(wiring)
 
     # Bind every scenario to every system now: a reference the scenario cannot satisfy is
     # bad input, found before anything is written.
-    cosims = {name: CoSimulation(s, fmu_paths) for name, s in loaded.items()}
-    pairs = [(sc, name) for sc in scenarios for name in (names if systems else [sc.controller])]
+    cosims = {name: CoSimulation(s, fmu_paths, interfaces) for name, s in parsed.items()}
+    pairs = [(sc, name) for sc in scenarios for name in (names if systems else [sc.system])]
     bind_problems: list[Problem] = []
     for sc, name in pairs:
         try:
@@ -180,14 +157,13 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
         raise ValidationError(bind_problems)
 
     fmu_hashes = {n: file_sha256(p) for n, p in fmu_paths.items()}
-    needed = {name: sorted({f.fmu for f in s.fmus.values()}) for name, s in loaded.items()}
-    jobs = []
-    for k, (sc, name) in enumerate(pairs):
-        s = loaded[name]
-        jobs.append(Job(k, sc, scenario_hash(sc), s.name, str(s.path),
-                        Path(s.path).read_text(encoding="utf-8"),
-                        {n: str(fmu_paths[n]) for n in needed[name]},
-                        {n: fmu_hashes[n] for n in needed[name]}))
+    system_hashes = {name: file_sha256(Path(s.path)) for name, s in parsed.items()}
+    needed = {name: sorted({f.fmu for f in s.fmus.values()}) for name, s in parsed.items()}
+    jobs = [Job(k, sc, scenario_hash(sc), parsed[name], system_hashes[name],
+                {n: interfaces[n] for n in needed[name]},
+                {n: str(fmu_paths[n]) for n in needed[name]},
+                {n: fmu_hashes[n] for n in needed[name]})
+            for k, (sc, name) in enumerate(pairs)]
     out = Path(out_dir) if out_dir else _default_out_dir()
     used = sorted({n for ns in needed.values() for n in ns})
     fmu_info = {n: {"path": str(fmu_paths[n]), "sha256": fmu_hashes[n]} for n in used}
@@ -196,18 +172,33 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
         fmu_info["predictor"]["model"] = predictor_meta
     info = RunInfo(
         name=out.name, command=command or ["mil", "run", *map(str, patterns)],
-        systems={s.name: {"path": str(s.path), "sha256": file_sha256(Path(s.path)),
-                          "description": s.description} for s in loaded.values()},
+        systems={s.name: {"path": str(s.path), "sha256": system_hashes[name],
+                          "description": s.description} for name, s in parsed.items()},
         fmus=fmu_info, seed=int(predictor_meta.get("seed", 0)),
         input_errors=input_errors, planned=len(jobs))
     return Plan(jobs, info, out, input_errors)
 
 
-def _read_interfaces(fmu_paths: Mapping[str, Path]) -> dict:
-    """Every FMU's interface; a model description fmpy cannot read is bad input."""
-    from mil.errors import Problem, ValidationError, printable
-    from mil.sim.wiring import FmuInterface
+def _load_scenarios(patterns: list[str], allow_external_trajectories: bool | None
+                    ) -> tuple[list, list[Problem]]:
+    """The scenarios the patterns name, each name once, and the problems of the others."""
+    scenarios, errors = load_scenarios(expand_patterns(patterns),
+                                       allow_external_trajectories=allow_external_trajectories)
+    problems = [p for e in errors for p in e.problems]
+    by_name: dict[str, str] = {}
+    unique = []
+    for sc in scenarios:  # names key the report pages and the JUnit test cases
+        if sc.name in by_name:
+            problems.append(Problem(str(sc.path), "name", f"scenario name {sc.name!r} is "
+                                    f"also used by {by_name[sc.name]}", "unique names"))
+        else:
+            by_name[sc.name] = str(sc.path)
+            unique.append(sc)
+    return unique, problems
 
+
+def _read_interfaces(fmu_paths: Mapping[str, Path]) -> dict[str, FmuInterface]:
+    """Every FMU's interface; a model description fmpy cannot read is bad input."""
     interfaces, problems = {}, []
     for name, path in fmu_paths.items():
         try:
@@ -221,11 +212,33 @@ def _read_interfaces(fmu_paths: Mapping[str, Path]) -> dict:
     return interfaces
 
 
+def _load_systems(names: list[str], where: str) -> tuple[dict[str, System], list[Problem]]:
+    """Each named system's file read and checked (the document; the wiring needs the FMUs).
+
+    ``where``: the field a bad name is reported under (``--system`` or the scenarios'
+    ``system``)."""
+    problems: list[Problem] = []
+    parsed: dict[str, System] = {}
+    for name in names:
+        try:
+            parsed[name] = load_system(system_path(name))
+        except ValidationError as exc:
+            problems += exc.problems
+        except InputError as exc:  # unknown system name, unreadable file
+            problems.append(Problem(exc.file or str(name), where, exc.message))
+        except Exception as exc:  # noqa: BLE001 - an unreadable file, whatever the reason
+            problems.append(Problem(str(name), where, str(exc)))
+    seen: dict[str, str] = {}
+    for s in parsed.values():
+        if s.name in seen:
+            problems.append(Problem(str(s.path), "name", f"system name {s.name!r} is also "
+                                    f"used by {seen[s.name]}", "distinct system names"))
+        seen[s.name] = str(s.path)
+    return parsed, problems
+
+
 def _predictor_meta(path: Path) -> dict:
     """Provenance of the predictor's weights (resources/lstm/meta.json inside the FMU)."""
-    import json
-    import zipfile
-
     try:
         with zipfile.ZipFile(path) as z:
             meta = json.loads(z.read("resources/lstm/meta.json"))
@@ -237,8 +250,6 @@ def _predictor_meta(path: Path) -> dict:
 
 def _build_fmus(out_dir: str | Path | None, names: set[str]) -> dict[str, Path]:
     """Build (or reuse, cached by content hash) just the FMUs the systems use."""
-    from fmus import build
-
     known = [n for n in build.FMU_NAMES if n in names]
     results = build.build_all_results(None if out_dir is None else Path(out_dir), names=known)
     return {r.name: r.path for r in results}
@@ -247,19 +258,21 @@ def _build_fmus(out_dir: str | Path | None, names: set[str]) -> dict[str, Path]:
 def execute(plan: Plan, *, workers: int | None = None, scheduler: str | None = None,
             progress: bool = True, report_interval_s: float = 2.0) -> RunSummary:
     """Run a plan's jobs and write the report as they finish; the exit code of `mil run`."""
-    from mil.errors import EXIT_BAD_INPUT, EXIT_ERROR, EXIT_FAIL, EXIT_INTERRUPTED, EXIT_OK
-    from mil.report import ReportWriter
-
     if scheduler:
         _check_scheduler(scheduler)  # before anything is written
     # The writer locks the folder and clears an earlier report; a write failure stops the
     # run and finish() raises it (OutputError, exit code 2) after recording it if it can.
     writer = ReportWriter(plan.out_dir, plan.info, interval_s=report_interval_s)
+
+    def report(result: JobResult) -> None:
+        writer.add(result.to_dict())
+        result.outputs = None  # in the trace CSV now: not kept in memory for the whole run
+
     results, interrupted = run_jobs(plan.jobs, workers=workers, scheduler=scheduler,
-                                    on_result=writer.add, progress=progress,
+                                    on_result=report, progress=progress,
                                     should_stop=lambda: writer.failed)
     index = writer.finish("interrupted" if interrupted else "complete")
-    statuses = {r["status"] for r in results}
+    statuses = {r.status for r in results}
     if interrupted:
         code = EXIT_INTERRUPTED
     elif plan.input_errors:
@@ -274,9 +287,7 @@ def execute(plan: Plan, *, workers: int | None = None, scheduler: str | None = N
 
 
 def _check_scheduler(address: str) -> None:
-    from distributed import Client
-
-    from mil.errors import InputError
+    from distributed import Client  # optional, heavy: only for --scheduler
 
     try:
         Client(address, timeout="10s").close()

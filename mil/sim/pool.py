@@ -11,7 +11,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from mil.sim.jobs import Job, crash_result, run_job
+from mil.sim.jobs import Job, JobResult, crash_result, run_job
 
 # --- executed in the parent -------------------------------------------------------------
 
@@ -24,9 +24,9 @@ def default_workers() -> int:
 
 
 def run_jobs(jobs: list[Job], *, workers: int | None = None, scheduler: str | None = None,
-             on_result: Callable[[dict], None] | None = None,
+             on_result: Callable[[JobResult], None] | None = None,
              progress: bool = True,
-             should_stop: Callable[[], bool] | None = None) -> tuple[list[dict], bool]:
+             should_stop: Callable[[], bool] | None = None) -> tuple[list[JobResult], bool]:
     """Run every job; returns (results in job order, interrupted?).
 
     ``should_stop``: polled as results arrive; when it returns True the run ends as on
@@ -38,13 +38,13 @@ def run_jobs(jobs: list[Job], *, workers: int | None = None, scheduler: str | No
     """
     from tqdm import tqdm
 
-    results: dict[int, dict] = {}
+    results: dict[int, JobResult] = {}
     bar = tqdm(total=len(jobs), unit="run", disable=not progress, dynamic_ncols=True)
 
-    def done(r: dict) -> None:
-        results[r["index"]] = r
+    def done(r: JobResult) -> None:
+        results[r.index] = r
         bar.update(1)
-        bar.set_postfix_str(f"{r['scenario']} {r['status']}", refresh=False)
+        bar.set_postfix_str(f"{r.scenario} {r.status}", refresh=False)
         if on_result is not None:
             on_result(r)
 
@@ -286,13 +286,13 @@ class _RunTemp:
                 self.reaper.kill()
 
 
-def _run_pool(jobs: list[Job], workers: int, done: Callable[[dict], None],
+def _run_pool(jobs: list[Job], workers: int, done: Callable[[JobResult], None],
               stop: _StopFlag) -> None:
     with _RunTemp() as tmp_dir:
         _run_pool_in(jobs, workers, done, stop, tmp_dir)
 
 
-def _run_pool_in(jobs: list[Job], workers: int, done: Callable[[dict], None],
+def _run_pool_in(jobs: list[Job], workers: int, done: Callable[[JobResult], None],
                  stop: _StopFlag, tmp_dir: str) -> None:
     """Local process pool; a crashed worker costs only the job it was running.
 
@@ -333,7 +333,7 @@ def _run_pool_in(jobs: list[Job], workers: int, done: Callable[[dict], None],
         pending = [j for j in left if j.index not in ran]
 
 
-def _run_batch(ctx, batch: list[Job], n_workers: int, done: Callable[[dict], None],
+def _run_batch(ctx, batch: list[Job], n_workers: int, done: Callable[[JobResult], None],
                stop: _StopFlag, slot: dict[int, int], initargs: tuple,
                ) -> tuple[list[Job], bool]:
     """Run ``batch`` in one pool; returns (jobs without a result, halted?)."""
@@ -382,7 +382,7 @@ def _run_batch(ctx, batch: list[Job], n_workers: int, done: Callable[[dict], Non
     return [job for _, job in futures if job.index not in reported], False
 
 
-def _run_dask(jobs: list[Job], address: str, done: Callable[[dict], None],
+def _run_dask(jobs: list[Job], address: str, done: Callable[[JobResult], None],
               stop: _StopFlag) -> None:
     from distributed import Client, as_completed
 

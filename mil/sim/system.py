@@ -83,9 +83,6 @@ class Value:
     def is_ref(self) -> bool:
         return self.ref is not None
 
-    def describe(self) -> str:
-        return self.ref if self.ref else repr(self.literal)
-
 
 @dataclass(frozen=True)
 class Connection:
@@ -105,7 +102,9 @@ class InputBinding:
 
 
 @dataclass
-class FmuSpec:
+class FmuInstance:
+    """One FMU instance of a system: its name, the built FMU it instantiates, parameters."""
+
     instance: str
     fmu: str  # key in the dict of built FMUs
     parameters: dict[str, Value] = field(default_factory=dict)
@@ -118,14 +117,11 @@ class System:
     name: str
     path: Path
     description: str
-    fmus: dict[str, FmuSpec]
+    fmus: dict[str, FmuInstance]
     connections: list[Connection]
     inputs: list[InputBinding]
     signals: dict[str, str]
     order: list[str] | None = None
-
-    def signal_source(self, name: str) -> str | None:
-        return self.signals.get(name)
 
 
 # --- loading ------------------------------------------------------------------------------
@@ -159,7 +155,7 @@ def load_system(name_or_path: str | Path,
     ok, doc = load_yaml(path, "system", ck)
     if not ok:
         raise ValidationError(ck.problems)
-    system, problems = _parse(doc, path)
+    system, problems = _system_from_document(doc, path)
     if system is not None and interfaces is not None:
         problems += check_wiring(system, interfaces)
     if problems or system is None:
@@ -175,13 +171,13 @@ def parse_system_text(text: str, path: str | Path) -> System:
     except yaml.YAMLError as exc:
         where, what = yaml_problem(exc)
         raise ValidationError([Problem(str(path), where, f"not valid YAML: {what}")]) from None
-    system, problems = _parse(doc, path)
+    system, problems = _system_from_document(doc, path)
     if problems or system is None:
         raise ValidationError(problems)
     return system
 
 
-def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
+def _system_from_document(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
     file = str(path)
     ck = Checker(file)
 
@@ -223,8 +219,8 @@ def _parse(doc: object, path: Path) -> tuple[System | None, list[Problem]]:
     return system, ck.problems
 
 
-def _parse_fmus(doc: dict, ck: Checker) -> dict[str, FmuSpec]:
-    fmus: dict[str, FmuSpec] = {}
+def _parse_fmus(doc: dict, ck: Checker) -> dict[str, FmuInstance]:
+    fmus: dict[str, FmuInstance] = {}
     raw_fmus = doc.get("fmus")
     if not isinstance(raw_fmus, dict) or not raw_fmus:
         ck.add("fmus", "missing or empty", "a mapping instance name -> {fmu: NAME, parameters}")
@@ -262,7 +258,7 @@ def _parse_fmus(doc: dict, ck: Checker) -> dict[str, FmuSpec]:
                              default=default)
             if v is not None:
                 params[str(var)] = v
-        fmus[inst] = FmuSpec(inst, fmu, params)
+        fmus[inst] = FmuInstance(inst, fmu, params)
     return fmus
 
 
@@ -328,7 +324,7 @@ def _parse_signals(doc: dict, ck: Checker) -> tuple[dict[str, str], dict]:
     return signals, raw_signals
 
 
-def _check_references(ck: Checker, fmus: dict[str, FmuSpec], connections: list[Connection],
+def _check_references(ck: Checker, fmus: dict[str, FmuInstance], connections: list[Connection],
                       inputs: list[InputBinding], signals: dict[str, str],
                       raw_signals: dict) -> None:
     """References to instances that do not exist (independent of the model descriptions)."""

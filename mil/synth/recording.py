@@ -10,7 +10,7 @@ See docs/highd.md for what the generator guarantees.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -481,7 +481,3 @@ def _write_table(path: Path, parts: list[pd.DataFrame], ids: list[int],
     os.replace(tmp, path)
     return table
 
-
-def config_with(config: SynthConfig, **changes) -> SynthConfig:
-    """A copy of ``config`` with ``changes`` (convenience for tests and benchmarks)."""
-    return replace(config, **changes)
