@@ -30,7 +30,7 @@ import pandas as pd
 from mil import highd
 from mil.cutins.detect import CutinThresholds, detect_cutins
 
-MIN_ROWS = 350_000  # a full highD recording (DESIGN.md §4)
+MIN_ROWS = 350_000  # a full highD recording (docs/references.md)
 
 
 # ----------------------------------------------------------------- highD-style baseline

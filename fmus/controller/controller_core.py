@@ -28,7 +28,7 @@ safe_standstill + safe_time_gap v_k and soft speed limit v_k - r_k <= v_set, s, 
 L1 ("exact") penalty, so the QP stays feasible right after a cut-in while the constraint is
 met exactly whenever it can be.
 
-Limits from ISO 15622 (as cited in DESIGN.md): deceleration <= 3.5 m/s^2, acceleration
+Limits from ISO 15622 (docs/references.md): deceleration <= 3.5 m/s^2, acceleration
 <= 2 m/s^2, jerk <= 2.5 m/s^3, time gap >= 0.8 s (used as the safety time gap).
 """
 from __future__ import annotations

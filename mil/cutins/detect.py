@@ -39,7 +39,7 @@ class CutinThresholds:
     Defaults and their sources:
     - ``max_thw_s = 1.0``: THW of the SV to the PV at the lane-change frame. German law
       fines a THW below 0.9 s on motorways and ISO 15622 sets the ACC's minimum
-      steady-state time gap at 0.8 s (DESIGN.md §5): a cut-in that leaves less than about
+      steady-state time gap at 0.8 s (docs/references.md): a cut-in that leaves less than about
       that is one an ACC has to react to; 1.0 s adds a margin for measurement noise.
     - ``min_sv_decel_mps2 = 0.5``: the SV's strongest deceleration within
       ``decel_window_s = 4.0`` s after the lane change. "Aggressive" means the SV had to

@@ -3,7 +3,7 @@
 This is the only module that knows highD's camelCase names. A recording is three files,
 ``XX_tracks.csv``, ``XX_tracksMeta.csv`` and ``XX_recordingMeta.csv`` (XX = two-digit id),
 in the format of the highD dataset (Krajewski et al., ITSC 2018; format as in the official
-tooling, summarised in DESIGN.md section 4 and docs/highd.md):
+tooling, summarised in docs/highd.md):
 
 - x, y are the upper-left corner of the bounding box in image coordinates (y grows
   downwards); ``width`` is the vehicle's length, ``height`` its width;
