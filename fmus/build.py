@@ -78,24 +78,32 @@ class BuildResult:
 
 
 def fmu_sources(predictor_resources: str | Path | None = None) -> dict[str, FmuSources]:
-    """What goes into each FMU."""
-    resources = Path(predictor_resources or DEFAULT_PREDICTOR_RESOURCES)
-    base = HERE / "fmi_base.py"
-    specs = {}
-    for name in FMU_NAMES:
-        folder = HERE / name
-        sources = {
-            f"mil_{name}_fmu.py": folder / f"{name}_fmu.py",
-            f"mil_{name}_fmi.py": base,
-            f"{name}_core.py": folder / f"{name}_core.py",
-        }
-        # the folder's other modules (the adapter, ...) go in under their own names
-        for module in sorted(folder.glob(f"{name}_*.py")):
-            sources.setdefault(module.name, module)
-        sources.pop(f"{name}_fmu.py", None)
-        specs[name] = FmuSources(name, sources)
-    specs["predictor"].data_dirs["lstm"] = resources
+    """What goes into each of the shipped FMUs."""
+    specs = {name: folder_sources(HERE / name) for name in FMU_NAMES}
+    specs["predictor"].data_dirs["lstm"] = Path(predictor_resources
+                                                or DEFAULT_PREDICTOR_RESOURCES)
     return specs
+
+
+def folder_sources(folder: str | Path) -> FmuSources:
+    """What goes into the FMU of one folder ``<name>/`` (a shipped one, or your own: see
+    docs/extending.md): the wrapper ``<name>_fmu.py``, ``fmi_base.py`` and every other
+    ``<name>_*.py`` (core, adapter, ...) under its own name; the FMU is named after the
+    folder. Raises FileNotFoundError naming what is missing."""
+    folder = Path(folder)
+    name = folder.name
+    if not name.isidentifier():
+        raise FileNotFoundError(f"FMU folder {folder}: its name {name!r} must be a Python "
+                                "identifier (it names the FMU and its modules)")
+    wrapper = folder / f"{name}_fmu.py"
+    if not wrapper.is_file():
+        raise FileNotFoundError(f"FMU folder {folder}: no wrapper {wrapper.name} (the FMU "
+                                f"{name!r} needs {name}_fmu.py; see docs/extending.md)")
+    sources = {f"mil_{name}_fmu.py": wrapper, f"mil_{name}_fmi.py": HERE / "fmi_base.py"}
+    for module in sorted(folder.glob(f"{name}_*.py")):
+        if module != wrapper:
+            sources[module.name] = module
+    return FmuSources(name, sources)
 
 
 def _pythonfmu_version() -> str:
@@ -219,16 +227,26 @@ def _normalise_archive(path: Path, digest: str) -> None:
 
 def build_all_results(out_dir: str | Path | None = None, force: bool = False,
                       predictor_resources: str | Path | None = None,
-                      names: tuple[str, ...] | list[str] = FMU_NAMES) -> list[BuildResult]:
-    """Build (or reuse) the named FMUs; returns what was built and what was reused."""
+                      names: tuple[str, ...] | list[str] = FMU_NAMES,
+                      folders: tuple[str | Path, ...] | list[str | Path] = ()
+                      ) -> list[BuildResult]:
+    """Build (or reuse) the named shipped FMUs and the FMUs of ``folders`` (your own, each
+    named after its folder); returns what was built and what was reused."""
     out = Path(out_dir) if out_dir is not None else DEFAULT_OUT_DIR
     specs = fmu_sources(predictor_resources)
     unknown = [n for n in names if n not in specs]
     if unknown:
         raise ValueError(f"unknown FMU name(s) {unknown}; expected some of {list(FMU_NAMES)}")
-    for n in names:  # report every missing input before building anything
-        _check_inputs(specs[n])
-    return [build_fmu(specs[n], out, force) for n in names]
+    todo = [specs[n] for n in names]
+    for folder in folders:
+        spec = folder_sources(folder)
+        if spec.name in FMU_NAMES or spec.name in {t.name for t in todo[len(names):]}:
+            raise FileNotFoundError(f"FMU folder {folder}: the name {spec.name!r} is taken "
+                                    "(a shipped FMU or another folder); rename the folder")
+        todo.append(spec)
+    for spec in todo:  # report every missing input before building anything
+        _check_inputs(spec)
+    return [build_fmu(spec, out, force) for spec in todo]
 
 
 def build_all(out_dir: str | Path | None = None, force: bool = False,

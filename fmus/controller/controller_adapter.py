@@ -12,8 +12,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-if __package__:  # fmus.controller.controller_adapter, in the source tree
-    from fmus.controller import controller_core
+if __package__:  # in the source tree (fmus.controller.controller_adapter): from the package
+    from . import controller_core
 else:  # a flat module inside the FMU, staged beside controller_core.py by fmus/build.py
     import controller_core
 

@@ -40,8 +40,8 @@ from dataclasses import dataclass, fields, replace
 import casadi as ca
 import numpy as np
 
-if __package__:  # fmus.controller.controller_core, in the source tree
-    from fmus.controller import controller_qp as qp
+if __package__:  # in the source tree (fmus.controller.controller_core): from the package
+    from . import controller_qp as qp
 else:  # a flat module inside the FMU, staged beside this one by fmus/build.py
     import controller_qp as qp
 

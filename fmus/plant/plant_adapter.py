@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-if __package__:  # fmus.plant.plant_adapter, in the source tree
-    from fmus.plant import plant_core
+if __package__:  # in the source tree (fmus.plant.plant_adapter): from the package
+    from . import plant_core
 else:  # a flat module inside the FMU, staged beside plant_core.py by fmus/build.py
     import plant_core
 

@@ -12,8 +12,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-if __package__:  # fmus.predictor.predictor_adapter, in the source tree
-    from fmus.predictor import predictor_core
+if __package__:  # in the source tree (fmus.predictor.predictor_adapter): from the package
+    from . import predictor_core
 else:  # a flat module inside the FMU, staged beside predictor_core.py by fmus/build.py
     import predictor_core
 

@@ -1,7 +1,14 @@
-"""`mil build [--out DIR] [--force]`: build the plant, predictor and controller FMUs."""
+"""`mil build [--out DIR] [--force] [--fmu FOLDER ...]`: build the plant, predictor and
+controller FMUs, and your own (docs/extending.md)."""
 from __future__ import annotations
 
-HELP = "build the plant, predictor and controller FMUs (cached by content hash)"
+from pathlib import Path
+
+from fmus.build import build_all_results
+from mil.errors import InputError, printable
+
+HELP = ("build the plant, predictor and controller FMUs (and your own, --fmu), cached by "
+        "content hash; prints each file's SHA-256")
 
 
 def add_arguments(parser) -> None:
@@ -12,15 +19,15 @@ def add_arguments(parser) -> None:
     parser.add_argument("--predictor-resources", metavar="DIR", default=None,
                         help="folder with the predictor's weights.npz + meta.json "
                              "(default: fmus/predictor/resources/)")
+    parser.add_argument("--fmu", action="append", metavar="FOLDER", default=[],
+                        help="also build the FMU of this folder (<name>/<name>_fmu.py, "
+                             "docs/extending.md); repeatable")
 
 
 def check_predictor_resources(folder_arg: str) -> None:
     """The weights must load (numeric arrays of the right shapes, valid meta.json) before
     anything is built: a bad folder is exit 2 naming it, and nothing is written."""
-    from pathlib import Path
-
-    from fmus.predictor.predictor_core import LstmPredictor
-    from mil.errors import InputError, printable
+    from fmus.predictor.predictor_core import LstmPredictor  # numpy: only when checking
 
     folder = Path(folder_arg)
     if not folder.is_dir():
@@ -34,14 +41,12 @@ def check_predictor_resources(folder_arg: str) -> None:
 
 
 def run(args) -> int:
-    from fmus.build import build_all_results
-    from mil.errors import InputError
-
     if args.predictor_resources:
         check_predictor_resources(args.predictor_resources)
     try:
         results = build_all_results(args.out, force=args.force,
-                                    predictor_resources=args.predictor_resources)
+                                    predictor_resources=args.predictor_resources,
+                                    folders=args.fmu)
     except FileNotFoundError as exc:
         raise InputError(str(exc)) from None
     for r in results:

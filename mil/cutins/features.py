@@ -10,11 +10,7 @@ import numpy as np
 import pandas as pd
 
 from mil.cutins.detect import TrackIndex
-
-#: Default window of features.csv: 4 s each side at 25 Hz, so that training can build a
-#: history of up to ~2 s before any frame it predicts from and targets up to 3 s ahead.
-DEFAULT_WINDOW_BEFORE = 100
-DEFAULT_WINDOW_AFTER = 100
+from mil.cutins.settings import DEFAULT_WINDOW_AFTER, DEFAULT_WINDOW_BEFORE
 
 FEATURE_COLUMNS = (
     "event_id", "recording_id", "frame", "k",
