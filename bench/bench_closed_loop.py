@@ -53,6 +53,7 @@ def _systems():
 def realtime_factors(scenario_path: Path, fmus: dict[str, Path], repeat: int) -> None:
     from mil.scenario import load_scenario
     from mil.sim.master import CoSimulation
+    from mil.sim.reference import run_in_process
 
     sc = load_scenario(scenario_path)
     print(f"\n1. one scenario: {sc.name} ({sc.duration_s:g} s at {sc.step_size_s:g} s steps), "
@@ -61,14 +62,14 @@ def realtime_factors(scenario_path: Path, fmus: dict[str, Path], repeat: int) ->
     for name, system in _systems():
         binding = CoSimulation(system, fmus).bind(sc)
         binding.simulate()  # warm-up: extraction, library loading, solver set-up
-        binding.run_in_process()
+        run_in_process(binding)
         fmu_s, core_s = [], []
         for _ in range(repeat):  # interleaved, so both see the same machine load
             t0 = time.perf_counter()
             r = binding.simulate()
             fmu_s.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
-            binding.run_in_process()
+            run_in_process(binding)
             core_s.append(time.perf_counter() - t0)
             if r.status != "ok":
                 raise SystemExit(f"{name}: {r.message}")

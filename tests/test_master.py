@@ -11,6 +11,7 @@ from mil.errors import ValidationError
 from mil.scenario import load_scenario
 from mil.sim.fmu_cache import load_fmu
 from mil.sim.master import CoSimulation
+from mil.sim.reference import run_in_process
 from mil.sim.system import SYSTEMS_DIR, load_system
 
 WALL_CLOCK = {"controller.solve_time_s"}  # a measurement of wall time by definition
@@ -30,7 +31,7 @@ def test_fmu_loop_equals_in_process_loop(name, cutin):
         pytest.skip("the predictor FMU needs trained weights in fmus/predictor/resources")
     binding = CoSimulation(load_system(name), built_fmus()).bind(cutin)
     fmu = binding.simulate()
-    ref = binding.run_in_process()
+    ref = run_in_process(binding)
     assert fmu.status == "ok", fmu.message
     assert fmu.steps == ref.steps
     # the recorded "human" keeps 28 m/s into the 24 m/s PV: the collision ends both runs

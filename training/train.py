@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from tqdm import tqdm
 
 from fmus.predictor.predictor_core import DomainEnvelope, blend_to_persistence, fit_domain
 from mil.errors import InputError
@@ -105,8 +106,6 @@ class _StopProgress:
     def __init__(self, config: TrainConfig, enabled: bool):
         self.config, self.bar = config, None
         if enabled:
-            from tqdm import tqdm
-
             self.bar = tqdm(total=config.patience, leave=False,
                             desc=f"train {config.model} seed {config.seed}",
                             bar_format="{desc}: {bar} {n}/{total} epochs without validation "

@@ -2,8 +2,10 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from mil.commands.train import add_training_arguments, train_config
+from mil.errors import EXIT_FAIL, EXIT_OK, InputError
 
 HELP = ("compare the predictors on held-out events (metrics.json + HTML report); exit code 1 "
         "when an acceptance check fails")
@@ -26,9 +28,6 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from pathlib import Path
-
-    from mil.errors import EXIT_FAIL, EXIT_OK, InputError
     from training.evaluate import ALL_MODELS, EvalConfig, format_table, run_evaluation
 
     try:

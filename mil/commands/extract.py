@@ -2,6 +2,11 @@
 from __future__ import annotations
 
 import argparse
+import re
+from pathlib import Path
+
+from mil.cutins.settings import DEFAULT_WINDOW_AFTER, DEFAULT_WINDOW_BEFORE, CutinThresholds
+from mil.errors import Problem, ValidationError
 
 HELP = "find aggressive cut-ins in highD(-format) recordings; write events, features, scenarios"
 
@@ -36,9 +41,6 @@ def _id_list(text: str) -> list[int]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from mil.cutins.detect import CutinThresholds
-    from mil.cutins.features import DEFAULT_WINDOW_AFTER, DEFAULT_WINDOW_BEFORE
-
     parser.add_argument("highd_dir", metavar="HIGHD_DIR", help="folder with XX_tracks.csv, ...")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="output folder (events.csv, features.csv, extract.json, scenarios/)")
@@ -85,13 +87,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    import re
-    from pathlib import Path
-
-    from mil.cutins.detect import CutinThresholds
-    from mil.cutins.extract import INJECTED_FILE, extract
+    from mil.cutins.extract import INJECTED_FILE, extract  # pandas: only when extracting
     from mil.cutins.scenarios import ScenarioOptions
-    from mil.errors import Problem, ValidationError
 
     overrides = {k: getattr(args, k) for k in _THRESHOLDS if getattr(args, k) is not None}
     criteria = CutinThresholds(**overrides)

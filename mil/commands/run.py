@@ -1,6 +1,11 @@
 """`mil run`: closed-loop verification of cut-in scenarios through the FMUs, with reports."""
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+from mil.errors import InputError, printable
+
 HELP = "run scenarios through the FMU closed loop and write HTML/JUnit/JSON reports"
 
 
@@ -11,7 +16,7 @@ def add_arguments(parser) -> None:
                         help="system to run (shipped: mpc, lstm_mpc, mpc_zero, mpc_persistence, "
                              "mpc_idm, mpc_cchd, mpc_human, lstm, human, cchd; or a YAML "
                              "file); repeat to compare systems (default: each scenario's "
-                             "`controller`)")
+                             "`system`)")
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="report folder (default: reports/run-<UTC time>)")
     parser.add_argument("-j", "--jobs", type=int, default=None, metavar="N",
@@ -34,11 +39,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    import sys
-    from pathlib import Path
-
-    from mil.errors import InputError, printable
-    from mil.sim.plan import verify
+    from mil.sim.plan import verify  # numpy, fmpy, CasADi: only when running
 
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"must be ≥ 1, got {args.jobs}", field="-j")

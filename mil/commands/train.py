@@ -2,6 +2,11 @@
 from __future__ import annotations
 
 import argparse
+import json
+import math
+from pathlib import Path
+
+from mil.errors import InputError
 
 HELP = "train the LSTM (or ANN) predictor on the extraction output and export numpy weights"
 
@@ -40,8 +45,7 @@ def add_training_arguments(parser) -> None:
 
 def train_config(args, **fields):
     """The TrainConfig the options of :func:`add_training_arguments` ask for."""
-    from mil.errors import InputError
-    from training.train import TrainConfig
+    from training.train import TrainConfig  # torch: only when training
 
     if args.batch_size < 1 or args.max_epochs < 1 or args.patience < 1:
         raise InputError("--batch-size, --max-epochs and --patience must be ≥ 1")
@@ -66,10 +70,6 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    import json
-    import math
-    from pathlib import Path
-
     import numpy as np
 
     from training.dataset import load_dataset, split_events

@@ -15,7 +15,9 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import pandas as pd
+from tqdm import tqdm
 
+from mil import highd  # the reader: the only place that knows highD's names
 from mil.cutins.detect import EVENT_COLUMNS, CutinThresholds, TrackIndex, detect_cutins
 from mil.cutins.features import (
     DEFAULT_WINDOW_AFTER,
@@ -63,8 +65,6 @@ def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinThresholds | Non
 
     Validation problems of all recordings are collected and raised together.
     """
-    from mil import highd  # reader: the only place that knows highD's names
-
     folder = Path(highd_dir)
     crit = (criteria or CutinThresholds()).validate()
     problems = []
@@ -90,8 +90,6 @@ def find_cutins(highd_dir: str | os.PathLike, *, criteria: CutinThresholds | Non
     opt = scenario_options or ScenarioOptions(
         source_kind="synthetic" if (folder / INJECTED_FILE).is_file() else "highd",
         dataset=str(folder))
-
-    from tqdm import tqdm
 
     events, features, scenarios, errors = [], [], [], []
     cf_events, cf_features = [], []

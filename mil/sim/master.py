@@ -406,12 +406,6 @@ class _Binding:
             bad = [names[i] for i in np.flatnonzero(np.isnan(values))]
             raise _NanOutput(f"NaN output {', '.join(bad[:5])} at t = {t:.2f} s")
 
-    def run_in_process(self) -> RunResult:
-        """The same loop with the cores called directly (mil.sim.reference)."""
-        from mil.sim.reference import run_in_process
-
-        return run_in_process(self)
-
     def _signals(self, outputs: dict[str, np.ndarray], rows: int) -> dict[str, np.ndarray]:
         """Canonical criteria signals; an FMU input resolves to whatever feeds it."""
         system = self.cosim.system
