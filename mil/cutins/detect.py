@@ -116,21 +116,10 @@ def lane_changes(tracks: pd.DataFrame) -> pd.DataFrame:
     })
 
 
-def detect_cutins(recording, criteria: CutinThresholds | None = None,
-                  index: TrackIndex | None = None) -> pd.DataFrame:
-    """The aggressive cut-ins of one recording, one row per event (columns EVENT_COLUMNS).
-
-    ``recording`` is a :class:`mil.highd.Recording` (or anything with ``recording_id``,
-    ``frame_rate_hz`` and normalised ``tracks``).
-    """
-    crit = (criteria or CutinThresholds()).validate()
-    tr = recording.tracks
-    rid = int(recording.recording_id)
-    fps = float(recording.frame_rate_hz)
-    idx = index or TrackIndex(tr, file=f"recording {rid}")
-    col = {c: tr[c].to_numpy() for c in ("x_m", "v_mps", "a_mps2", "vy_mps", "length_m",
-                                         "preceding_id", "following_id", "direction")}
-    lc = lane_changes(tr)
+def _cut_ins(lc: pd.DataFrame, idx: TrackIndex, col: dict[str, np.ndarray],
+             crit: CutinThresholds) -> tuple[np.ndarray, ...]:
+    """The lane changes that are cut-ins in front of an SV observed long enough: rows and
+    ids of SV and PV, frame, new and old lane, and the SV's row one frame before."""
     r_pv = lc["row"].to_numpy()
     pv = lc["id"].to_numpy()
     f = lc["frame"].to_numpy()
@@ -157,9 +146,26 @@ def detect_cutins(recording, criteria: CutinThresholds | None = None,
     ok &= vpin & (idx.run[r_pin] == idx.run[r_pv])
 
     keep = np.flatnonzero(ok)
-    r_sv, r_pv, sv, pv, f = r_sv[keep], r_pv[keep], sv[keep], pv[keep], f[keep]
-    new_lane, from_lane = new_lane[keep], lc["from_lane"].to_numpy()[keep]
-    r_sv_prev = r_sv_prev[keep]
+    return (r_sv[keep], r_pv[keep], sv[keep], pv[keep], f[keep], new_lane[keep],
+            lc["from_lane"].to_numpy()[keep], r_sv_prev[keep])
+
+
+def detect_cutins(recording, criteria: CutinThresholds | None = None,
+                  index: TrackIndex | None = None) -> pd.DataFrame:
+    """The aggressive cut-ins of one recording, one row per event (columns EVENT_COLUMNS).
+
+    ``recording`` is a :class:`mil.highd.Recording` (or anything with ``recording_id``,
+    ``frame_rate_hz`` and normalised ``tracks``).
+    """
+    crit = (criteria or CutinThresholds()).validate()
+    tr = recording.tracks
+    rid = int(recording.recording_id)
+    fps = float(recording.frame_rate_hz)
+    idx = index or TrackIndex(tr, file=f"recording {rid}")
+    col = {c: tr[c].to_numpy() for c in ("x_m", "v_mps", "a_mps2", "vy_mps", "length_m",
+                                         "preceding_id", "following_id", "direction")}
+    r_sv, r_pv, sv, pv, f, new_lane, from_lane, r_sv_prev = _cut_ins(lane_changes(tr), idx,
+                                                                     col, crit)
 
     x_sv, x_pv = col["x_m"][r_sv], col["x_m"][r_pv]
     len_sv, len_pv = col["length_m"][r_sv], col["length_m"][r_pv]

@@ -161,20 +161,8 @@ def cutin_scenario(recording, event: pd.Series, options: ScenarioOptions | None 
     if len(lateral) == 2:
         traj["pv_intrusion_m"] = np.round(_pv_intrusion_m(idx, lateral, sv, pv, frames, f), 4)
     lc_t = (f - start) / fps
-    desc = (
-        f"Aggressive cut-in ({opt.source_kind} recording {int(event['recording_id'])}): "
-        f"PV {pv} changes from lane {int(event['from_lane'])} to lane {lane} in front of SV "
-        f"{sv} at frame {f} (t = {lc_t:.2f} s): gap {event['gap_at_cutin_m']:.1f} m, "
-        f"THW {event['thw_at_cutin_s']:.2f} s, TTC {event['ttc_at_cutin_s']:.1f} s, "
-        f"v_rel {event['v_rel_mps']:+.1f} m/s; the recorded SV braked to "
-        f"{event['min_ax_sv_mps2']:.1f} m/s^2."
-    )
-    if leader <= 0:
-        desc += " The SV had no leader before the cut-in."
-    if sv_leaves < end:
-        desc += f" The recorded SV leaves its lane at t = {(sv_leaves + 1 - start) / fps:.2f} s."
-    if notes:
-        desc += " Extended at constant speed beyond the recorded track: " + "; ".join(notes) + "."
+    leaves_t = (sv_leaves + 1 - start) / fps if sv_leaves < end else None
+    desc = _description(event, opt, lane, lc_t, leaves_t, notes)
     name = f"cutin_{event['event_id']}"
     return Scenario(
         name=name,
@@ -195,14 +183,35 @@ def cutin_scenario(recording, event: pd.Series, options: ScenarioOptions | None 
         pv=ReplayedVehicle(pv, float(event["len_pv_m"])),
         criteria=default_criteria(event),
         trajectory=traj,
-        cutin={
-            "gap_m": float(event["gap_at_cutin_m"]), "thw_s": float(event["thw_at_cutin_s"]),
-            "ttc_s": float(event["ttc_at_cutin_s"]), "v_sv_mps": float(event["v_sv_mps"]),
-            "v_rel_mps": float(event["v_rel_mps"]),
-            "lateral_speed_mps": float(event["lateral_speed_mps"]),
-            "min_ax_sv_mps2": float(event["min_ax_sv_mps2"]),
-        },
+        cutin={key: float(event[column]) for key, column in _CUTIN_METRICS.items()},
     )
+
+
+#: The event's key metrics a scenario keeps under ``cutin``: key -> events.csv column.
+_CUTIN_METRICS = {"gap_m": "gap_at_cutin_m", "thw_s": "thw_at_cutin_s",
+                  "ttc_s": "ttc_at_cutin_s", "v_sv_mps": "v_sv_mps", "v_rel_mps": "v_rel_mps",
+                  "lateral_speed_mps": "lateral_speed_mps", "min_ax_sv_mps2": "min_ax_sv_mps2"}
+
+
+def _description(event: pd.Series, opt: ScenarioOptions, lane: int, lc_t: float,
+                 sv_leaves_t: float | None, notes: list[str]) -> str:
+    """What the scenario is, in words: the cut-in's numbers and what was extended."""
+    sv, pv, f = int(event["sv_id"]), int(event["pv_id"]), int(event["lane_change_frame"])
+    desc = (
+        f"Aggressive cut-in ({opt.source_kind} recording {int(event['recording_id'])}): "
+        f"PV {pv} changes from lane {int(event['from_lane'])} to lane {lane} in front of SV "
+        f"{sv} at frame {f} (t = {lc_t:.2f} s): gap {event['gap_at_cutin_m']:.1f} m, "
+        f"THW {event['thw_at_cutin_s']:.2f} s, TTC {event['ttc_at_cutin_s']:.1f} s, "
+        f"v_rel {event['v_rel_mps']:+.1f} m/s; the recorded SV braked to "
+        f"{event['min_ax_sv_mps2']:.1f} m/s^2."
+    )
+    if int(event["leader_id"]) <= 0:
+        desc += " The SV had no leader before the cut-in."
+    if sv_leaves_t is not None:
+        desc += f" The recorded SV leaves its lane at t = {sv_leaves_t:.2f} s."
+    if notes:
+        desc += " Extended at constant speed beyond the recorded track: " + "; ".join(notes) + "."
+    return desc
 
 
 def cutin_scenarios(recording, events: pd.DataFrame, options: ScenarioOptions | None = None,

@@ -236,35 +236,107 @@ class _Binding:
         self.series = np.stack(series, axis=1) if series else np.zeros((n_rows, 0))
 
     def simulate(self) -> RunResult:
+        """Run the bound scenario through the FMUs (algorithm: the module docstring)."""
         cosim, system, sc = self.cosim, self.cosim.system, self.scenario
         t0 = time.perf_counter()
         order = cosim.order
         slaves = {i: cosim.loaded[system.fmus[i].fmu].slave(i) for i in order}
         ifaces = {i: cosim.interfaces[system.fmus[i].fmu] for i in order}
-
-        # Global value vector: every output of every instance, by "inst.var".
-        out_names: list[str] = []
-        out_ports: dict[str, dict[str, tuple[_Port, np.ndarray]]] = {}
-        for inst in order:
-            by_type: dict[str, list] = {"Real": [], "Integer": [], "Boolean": []}
-            for v in ifaces[inst].variables.values():
-                if v.causality == "output" and v.type in by_type:
-                    by_type[v.type].append(v)
-            out_ports[inst] = {}
-            for typ, vs in by_type.items():
-                if not vs:
-                    continue
-                slots = np.arange(len(out_names), len(out_names) + len(vs))
-                out_names += [f"{inst}.{v.name}" for v in vs]
-                port = _Port([v.value_reference for v in vs],
-                             ctypes.c_double if typ == "Real" else ctypes.c_int)
-                out_ports[inst][typ] = (port, slots)
-        slot_of = {name: i for i, name in enumerate(out_names)}
+        out_names, out_ports = _output_ports(order, ifaces)
         n_out = len(out_names)
-        n_series = self.series.shape[1]
-        vec = np.zeros(n_out + n_series)  # outputs, then the scenario inputs of this step
+        slot_of = {name: i for i, name in enumerate(out_names)}
+        in_ports = self._input_ports(order, ifaces, slot_of)
+        # a collision ends the run: nothing after the contact is simulated or judged
+        contact_slot = slot_of.get(system.signals.get("collision", ""))
+        # the value vector: every output of every instance, then this step's scenario inputs
+        vec = np.zeros(n_out + self.series.shape[1])
+        vec[:n_out] = _start_values(out_names, ifaces)  # until first read
+        n = self.n_steps
+        record = np.full((n + 1, n_out), np.nan)
+        current = ["initialisation"]  # the instance being called, for the error message
 
-        # Input ports: each gathers its values from the vector (outputs or scenario slots).
+        def exchange(k: int) -> None:
+            """Communication point t_k: inputs then outputs, FMU by FMU in step order."""
+            vec[n_out:] = self.series[k]
+            for inst in order:
+                current[0] = inst
+                self._set_inputs(slaves[inst], in_ports[inst], vec)
+                self._get_outputs(slaves[inst], out_ports[inst], vec)
+            self._check_nan(vec[:n_out], out_names, k * self.h)
+            record[k] = vec[:n_out]
+
+        def collided() -> bool:
+            return contact_slot is not None and vec[contact_slot] > 0.5
+
+        status, message, steps = self._run_loop(order, slaves, exchange, collided, current)
+        log = [f"{inst}: [{FMI_STATUS[min(st, 5)]}] {m.strip()}"
+               for inst in order for st, m in slaves[inst].messages if m.strip()]
+        rows = steps + 1  # an error row may be partial; a collision ends the run early
+        t_s = np.arange(n + 1) * self.h
+        outputs = {name: record[:rows, i].copy() for i, name in enumerate(out_names)}
+        t_s = t_s[:rows]
+        signals = self._signals(outputs, rows)
+        signals["t_s"] = t_s
+        return RunResult(sc.name, system.name, status, message, t_s, outputs, signals, log,
+                         time.perf_counter() - t0, steps)
+
+    def _run_loop(self, order: list[str], slaves: dict[str, _Slave], exchange, collided,
+                  current: list[str]) -> tuple[str, str, int]:
+        """Initialise, then step and exchange to the end or to a collision; (status, message,
+        steps done). Every instance is released, also after an error."""
+        n, steps = self.n_steps, 0
+        status, message = "ok", ""
+        try:
+            for inst in order:
+                current[0] = inst
+                s = slaves[inst]
+                s.instantiate()
+                s.fmu.setupExperiment(startTime=0.0, stopTime=n * self.h)
+                self._set_params(s, self.params[inst])
+            for inst in order:
+                current[0] = inst
+                slaves[inst].fmu.enterInitializationMode()
+            exchange(0)  # initial values (initialisation mode)
+            for inst in order:
+                current[0] = inst
+                slaves[inst].fmu.exitInitializationMode()
+            exchange(0)
+            for k in range(n):
+                if _STOP:
+                    raise _Interrupted(f"interrupted at t = {k * self.h:.2f} s")
+                t_k = k * self.h
+                for inst in order:  # Jacobi: every FMU steps from the values at t_k
+                    current[0] = inst
+                    s = slaves[inst]
+                    check_status("fmi2DoStep", s.raw["fmi2DoStep"](s.fmu.component, t_k, self.h, 1))
+                steps = k + 1
+                exchange(k + 1)
+                if collided():
+                    message = f"the run ends at the collision at t = {steps * self.h:.2f} s"
+                    break
+        except _NanOutput as exc:
+            status, message = "error", str(exc)
+        except _Interrupted as exc:
+            status, message = "interrupted", str(exc)
+        except Exception as exc:  # noqa: BLE001 - FMU call failures of any kind end the run
+            s = slaves.get(current[0])
+            detail = s.last_error() if s else ""
+            message = f"{current[0]}: {_describe(exc)} at t = {steps * self.h:.2f} s"
+            if detail:
+                message += f": {detail}"
+            status = "error"
+        finally:
+            for inst in order:
+                problem = slaves[inst].release()
+                if problem and status == "ok":
+                    status, message = "error", problem
+        return status, message, steps
+
+    def _input_ports(self, order: list[str], ifaces: Mapping[str, FmuInterface],
+                     slot_of: Mapping[str, int]) -> dict[str, list[tuple[_Port, np.ndarray, str]]]:
+        """Per instance, its input ports by type; each gathers its values from the value
+        vector (connected outputs, or the scenario slots after the outputs)."""
+        system, n_out = self.cosim.system, len(slot_of)
         in_ports: dict[str, list[tuple[_Port, np.ndarray, str]]] = {}
         for inst in order:
             feeds: dict[str, list[tuple[int, int]]] = {"Real": [], "Integer": [], "Boolean": []}
@@ -282,86 +354,7 @@ class _Binding:
                     port = _Port([p[0] for p in pairs],
                                  ctypes.c_double if typ == "Real" else ctypes.c_int)
                     in_ports[inst].append((port, np.array([p[1] for p in pairs]), typ))
-
-        n = self.n_steps
-        record = np.full((n + 1, n_out), np.nan)
-        for name, i in slot_of.items():  # outputs' start values until first read
-            inst, var = name.split(".", 1)
-            start = ifaces[inst].variables[var].start
-            try:
-                vec[i] = float(start) if start is not None else 0.0
-            except (TypeError, ValueError):
-                vec[i] = 1.0 if str(start).lower() == "true" else 0.0
-        status, message, steps = "ok", "", 0
-        # a collision ends the run: nothing after the contact is simulated or judged
-        contact_slot = slot_of.get(system.signals.get("collision", ""))
-        current = "initialisation"
-
-        def exchange(k: int) -> None:
-            """Communication point t_k: inputs then outputs, FMU by FMU in step order."""
-            nonlocal current
-            vec[n_out:] = self.series[k]
-            for inst in order:
-                current = inst
-                self._set_inputs(slaves[inst], in_ports[inst], vec)
-                self._get_outputs(slaves[inst], out_ports[inst], vec)
-            self._check_nan(vec[:n_out], out_names, k * self.h)
-            record[k] = vec[:n_out]
-
-        try:
-            for inst in order:
-                current = inst
-                s = slaves[inst]
-                s.instantiate()
-                s.fmu.setupExperiment(startTime=0.0, stopTime=n * self.h)
-                self._set_params(s, self.params[inst])
-            for inst in order:
-                current = inst
-                slaves[inst].fmu.enterInitializationMode()
-            exchange(0)  # initial values (initialisation mode)
-            for inst in order:
-                current = inst
-                slaves[inst].fmu.exitInitializationMode()
-            exchange(0)
-            for k in range(n):
-                if _STOP:
-                    raise _Interrupted(f"interrupted at t = {k * self.h:.2f} s")
-                t_k = k * self.h
-                for inst in order:  # Jacobi: every FMU steps from the values at t_k
-                    current = inst
-                    s = slaves[inst]
-                    check_status("fmi2DoStep", s.raw["fmi2DoStep"](s.fmu.component, t_k, self.h, 1))
-                steps = k + 1
-                exchange(k + 1)
-                if contact_slot is not None and vec[contact_slot] > 0.5:
-                    message = f"the run ends at the collision at t = {steps * self.h:.2f} s"
-                    break
-        except _NanOutput as exc:
-            status, message = "error", str(exc)
-        except _Interrupted as exc:
-            status, message = "interrupted", str(exc)
-        except Exception as exc:  # noqa: BLE001 - FMU call failures of any kind end the run
-            s = slaves.get(current)
-            detail = s.last_error() if s else ""
-            message = f"{current}: {_describe(exc)} at t = {steps * self.h:.2f} s"
-            if detail:
-                message += f": {detail}"
-            status = "error"
-        finally:
-            for inst in order:
-                problem = slaves[inst].release()
-                if problem and status == "ok":
-                    status, message = "error", problem
-        log = [f"{inst}: [{FMI_STATUS[min(st, 5)]}] {m.strip()}"
-               for inst in order for st, m in slaves[inst].messages if m.strip()]
-        rows = steps + 1  # an error row may be partial; a collision ends the run early
-        t_s = np.arange(n + 1) * self.h
-        outputs = {name: record[:rows, i].copy() for i, name in enumerate(out_names)}
-        t_s = t_s[:rows]
-        signals = self._signals(outputs, rows)
-        signals["t_s"] = t_s
-        return RunResult(sc.name, system.name, status, message, t_s, outputs, signals, log,
-                         time.perf_counter() - t0, steps)
+        return in_ports
 
     # Helpers ------------------------------------------------------------------------------
 
@@ -434,6 +427,42 @@ class _Binding:
                 except ValueError:
                     continue
         return signals
+
+
+def _output_ports(order: list[str], ifaces: Mapping[str, FmuInterface]
+                  ) -> tuple[list[str], dict[str, dict[str, tuple[_Port, np.ndarray]]]]:
+    """Every output of every instance as "inst.var" (its slot in the value vector is its
+    index), and per instance its output ports by type with their slots."""
+    out_names: list[str] = []
+    out_ports: dict[str, dict[str, tuple[_Port, np.ndarray]]] = {}
+    for inst in order:
+        by_type: dict[str, list] = {"Real": [], "Integer": [], "Boolean": []}
+        for v in ifaces[inst].variables.values():
+            if v.causality == "output" and v.type in by_type:
+                by_type[v.type].append(v)
+        out_ports[inst] = {}
+        for typ, vs in by_type.items():
+            if not vs:
+                continue
+            slots = np.arange(len(out_names), len(out_names) + len(vs))
+            out_names += [f"{inst}.{v.name}" for v in vs]
+            port = _Port([v.value_reference for v in vs],
+                         ctypes.c_double if typ == "Real" else ctypes.c_int)
+            out_ports[inst][typ] = (port, slots)
+    return out_names, out_ports
+
+
+def _start_values(out_names: list[str], ifaces: Mapping[str, FmuInterface]) -> np.ndarray:
+    """The outputs' start values from the model descriptions (booleans as 0/1)."""
+    values = np.zeros(len(out_names))
+    for i, name in enumerate(out_names):
+        inst, var = name.split(".", 1)
+        start = ifaces[inst].variables[var].start
+        try:
+            values[i] = float(start) if start is not None else 0.0
+        except (TypeError, ValueError):
+            values[i] = 1.0 if str(start).lower() == "true" else 0.0
+    return values
 
 
 class _NanOutput(Exception):

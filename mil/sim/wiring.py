@@ -68,106 +68,137 @@ _CONVERTIBLE = {  # destination type -> source types that may feed it
 
 def check_wiring(system: System, interfaces: Mapping[str, FmuInterface]) -> list[Problem]:
     """Every problem of the wiring against the FMUs' model descriptions."""
-    file = str(system.path)
-    ck = Checker(file)
+    check = _WiringCheck(system, interfaces)
+    check.parameters()
+    check.connections()
+    check.inputs()
+    check.parameters_feeding_inputs()
+    check.loose_inputs()
+    check.signals()
+    return check.problems
 
-    iface: dict[str, FmuInterface] = {}
-    for inst, spec in system.fmus.items():
-        if spec.fmu not in interfaces:
-            ck.add(f"fmus.{inst}.fmu", f"no built FMU named {shorten(spec.fmu)}",
-                   f"one of {sorted(interfaces)}")
-        else:
-            iface[inst] = interfaces[spec.fmu]
 
-    def var(inst: str, name: str, fld: str) -> Variable | None:
-        if inst not in iface:
+class _WiringCheck:
+    """The wiring check of :func:`check_wiring`, one method per part of the system file;
+    problems are collected in the order of the file's parts."""
+
+    def __init__(self, system: System, interfaces: Mapping[str, FmuInterface]):
+        self.system, self.file = system, str(system.path)
+        self.ck = Checker(self.file)
+        self.fed: dict[tuple[str, str], str] = {}  # (instance, input) -> field feeding it
+        self.iface: dict[str, FmuInterface] = {}
+        for inst, spec in system.fmus.items():
+            if spec.fmu not in interfaces:
+                self.bad(f"fmus.{inst}.fmu", f"no built FMU named {shorten(spec.fmu)}",
+                         f"one of {sorted(interfaces)}")
+            else:
+                self.iface[inst] = interfaces[spec.fmu]
+
+    @property
+    def problems(self) -> list[Problem]:
+        return self.ck.problems
+
+    def bad(self, fld: str, msg: str, expected: str | None = None) -> None:
+        self.ck.add(fld, msg, expected)
+
+    def var(self, inst: str, name: str, fld: str) -> Variable | None:
+        """The instance's variable, or None (a problem when the FMU lacks it)."""
+        if inst not in self.iface:
             return None
-        v = iface[inst].variables.get(name)
+        v = self.iface[inst].variables.get(name)
         if v is None:
-            near = [n for n in iface[inst].variables if n.split("_")[0] == name.split("_")[0]]
+            near = [n for n in self.iface[inst].variables
+                    if n.split("_")[0] == name.split("_")[0]]
             hint = f"e.g. {', '.join(sorted(near)[:5])}" if near else None
-            ck.add(fld, f"FMU {shorten(iface[inst].name)} has no variable {shorten(name)}", hint)
+            self.bad(fld, f"FMU {shorten(self.iface[inst].name)} has no variable {shorten(name)}", hint)
         return v
 
-    for inst, spec in system.fmus.items():
-        for pname, value in spec.parameters.items():
-            fld = f"fmus.{inst}.parameters.{pname}"
-            v = var(inst, pname, fld)
-            if v is None:
-                continue
-            if v.causality not in ("parameter", "input"):
-                ck.add(fld, f"{inst}.{pname} has causality {shorten(v.causality)} and cannot be set",
-                       "a parameter (or an input held constant)")
-            elif v.variability == "constant":
-                ck.add(fld, f"{inst}.{pname} is a constant")
-            if not value.is_ref:
-                msg = _literal_type_problem(value.literal, v.type)
-                if msg:
-                    ck.add(fld, msg, f"a {v.type} value")
-
-    fed: dict[tuple[str, str], str] = {}
-
-    def feed(inst: str, name: str, fld: str) -> None:
+    def feed(self, inst: str, name: str, fld: str) -> None:
         key = (inst, name)
-        if key in fed:
-            ck.add(fld, f"input {inst}.{name} is already fed by {fed[key]}", "one source per input")
+        if key in self.fed:
+            self.bad(fld, f"input {inst}.{name} is already fed by {self.fed[key]}",
+                     "one source per input")
         else:
-            fed[key] = fld
+            self.fed[key] = fld
 
-    for c in system.connections:
-        src = var(c.src_fmu, c.src_var, f"{c.field}.from")
-        dst = var(c.dst_fmu, c.dst_var, f"{c.field}.to")
-        if src is not None and src.causality != "output":
-            ck.add(f"{c.field}.from", f"{c.src_fmu}.{c.src_var} is not an output "
-                   f"(causality {shorten(src.causality)})", "an output")
-        if dst is not None:
+    def parameters(self) -> None:
+        for inst, spec in self.system.fmus.items():
+            for pname, value in spec.parameters.items():
+                fld = f"fmus.{inst}.parameters.{pname}"
+                v = self.var(inst, pname, fld)
+                if v is None:
+                    continue
+                if v.causality not in ("parameter", "input"):
+                    self.bad(fld, f"{inst}.{pname} has causality {shorten(v.causality)} and cannot "
+                             "be set", "a parameter (or an input held constant)")
+                elif v.variability == "constant":
+                    self.bad(fld, f"{inst}.{pname} is a constant")
+                if not value.is_ref:
+                    msg = _literal_type_problem(value.literal, v.type)
+                    if msg:
+                        self.bad(fld, msg, f"a {v.type} value")
+
+    def connections(self) -> None:
+        for c in self.system.connections:
+            src = self.var(c.src_fmu, c.src_var, f"{c.field}.from")
+            dst = self.var(c.dst_fmu, c.dst_var, f"{c.field}.to")
+            if src is not None and src.causality != "output":
+                self.bad(f"{c.field}.from", f"{c.src_fmu}.{c.src_var} is not an output "
+                         f"(causality {shorten(src.causality)})", "an output")
+            if dst is not None:
+                if dst.causality != "input":
+                    self.bad(f"{c.field}.to", f"{c.dst_fmu}.{c.dst_var} is not an input "
+                             f"(causality {shorten(dst.causality)})", "an input")
+                else:
+                    self.feed(c.dst_fmu, c.dst_var, f"{c.field}.to")
+            if src is not None and dst is not None \
+                    and src.type not in _CONVERTIBLE.get(dst.type, ()):
+                self.bad(c.field, f"type mismatch: {c.src_fmu}.{c.src_var} is {src.type}, "
+                         f"{c.dst_fmu}.{c.dst_var} is {dst.type}", f"a {dst.type} output")
+
+    def inputs(self) -> None:
+        for b in self.system.inputs:
+            dst = self.var(b.dst_fmu, b.dst_var, f"{b.field}.to")
+            if dst is None:
+                continue
             if dst.causality != "input":
-                ck.add(f"{c.field}.to", f"{c.dst_fmu}.{c.dst_var} is not an input "
-                       f"(causality {shorten(dst.causality)})", "an input")
-            else:
-                feed(c.dst_fmu, c.dst_var, f"{c.field}.to")
-        if src is not None and dst is not None and src.type not in _CONVERTIBLE.get(dst.type, ()):
-            ck.add(c.field, f"type mismatch: {c.src_fmu}.{c.src_var} is {src.type}, "
-                   f"{c.dst_fmu}.{c.dst_var} is {dst.type}", f"a {dst.type} output")
+                self.bad(f"{b.field}.to", f"{b.dst_fmu}.{b.dst_var} is not an input "
+                         f"(causality {shorten(dst.causality)})", "an input")
+                continue
+            self.feed(b.dst_fmu, b.dst_var, f"{b.field}.to")
+            if not b.value.is_ref:
+                msg = _literal_type_problem(b.value.literal, dst.type)
+                if msg:
+                    self.bad(f"{b.field}.value", msg, f"a {dst.type} value")
 
-    for b in system.inputs:
-        dst = var(b.dst_fmu, b.dst_var, f"{b.field}.to")
-        if dst is None:
-            continue
-        if dst.causality != "input":
-            ck.add(f"{b.field}.to", f"{b.dst_fmu}.{b.dst_var} is not an input "
-                   f"(causality {shorten(dst.causality)})", "an input")
-            continue
-        feed(b.dst_fmu, b.dst_var, f"{b.field}.to")
-        if not b.value.is_ref:
-            msg = _literal_type_problem(b.value.literal, dst.type)
-            if msg:
-                ck.add(f"{b.field}.value", msg, f"a {dst.type} value")
+    def parameters_feeding_inputs(self) -> None:
+        """An input set under ``parameters`` is held constant: it counts as fed."""
+        for inst, spec in self.system.fmus.items():
+            for pname in spec.parameters:
+                v = self.iface.get(inst) and self.iface[inst].variables.get(pname)
+                if v and v.causality == "input":
+                    self.feed(inst, pname, f"fmus.{inst}.parameters.{pname}")
 
-    for inst, spec in system.fmus.items():
-        for pname in spec.parameters:
-            v = iface.get(inst) and iface[inst].variables.get(pname)
-            if v and v.causality == "input":
-                feed(inst, pname, f"fmus.{inst}.parameters.{pname}")
+    def loose_inputs(self) -> None:
+        for inst in self.iface:
+            loose = [v.name for v in self.iface[inst].variables.values()
+                     if v.causality == "input" and (inst, v.name) not in self.fed]
+            if loose:
+                shown = ", ".join(f"{inst}.{n}" for n in loose[:6])
+                more = f" and {len(loose) - 6} more" if len(loose) > 6 else ""
+                self.bad(f"fmus.{inst}", f"input{'s' if len(loose) > 1 else ''} {shown}{more} "
+                         f"{'are' if len(loose) > 1 else 'is'} not connected",
+                         "a connection, an inputs entry or a constant under parameters")
 
-    for inst in iface:
-        loose = [v.name for v in iface[inst].variables.values()
-                 if v.causality == "input" and (inst, v.name) not in fed]
-        if loose:
-            shown = ", ".join(f"{inst}.{n}" for n in loose[:6])
-            more = f" and {len(loose) - 6} more" if len(loose) > 6 else ""
-            ck.add(f"fmus.{inst}", f"input{'s' if len(loose) > 1 else ''} {shown}{more} "
-                   f"{'are' if len(loose) > 1 else 'is'} not connected",
-                   "a connection, an inputs entry or a constant under parameters")
-
-    for key, src in system.signals.items():
-        inst, name = src.split(".", 1)
-        if inst == "scenario":
-            continue
-        v = var(inst, name, f"signals.{key}")
-        if v is not None and v.causality not in ("output", "input", "parameter", "local"):
-            ck.add(f"signals.{key}", f"{src} cannot be recorded (causality {shorten(v.causality)})")
-    return ck.problems
+    def signals(self) -> None:
+        for key, src in self.system.signals.items():
+            inst, name = src.split(".", 1)
+            if inst == "scenario":
+                continue
+            v = self.var(inst, name, f"signals.{key}")
+            if v is not None and v.causality not in ("output", "input", "parameter", "local"):
+                self.bad(f"signals.{key}", f"{src} cannot be recorded (causality "
+                         f"{shorten(v.causality)})")
 
 
 def _literal_type_problem(value: object, fmi_type: str) -> str | None:
