@@ -63,6 +63,7 @@ class FmuSources:
 
     @property
     def script(self) -> str:
+        """The wrapper's file name inside the FMU."""
         return f"mil_{self.name}_fmu.py"
 
 

@@ -102,6 +102,7 @@ def training_synth_jobs() -> list[list[str]]:
 
 
 def make_scenarios(dest: Path = REPO / "scenarios") -> None:
+    """Regenerate ``scenarios/`` (seed 2027) with `mil synth` + `mil extract`."""
     with tempfile.TemporaryDirectory() as tmp:
         data, out = Path(tmp) / "highd", Path(tmp) / "out"
         _synth(data, SCENARIO_SYNTH)
@@ -118,6 +119,7 @@ def make_scenarios(dest: Path = REPO / "scenarios") -> None:
 
 
 def make_training(dest: Path = REPO / "training" / "data") -> None:
+    """Regenerate ``training/data/`` (seed 2026) with `mil synth` + `mil extract`."""
     with tempfile.TemporaryDirectory() as tmp:
         data, out = Path(tmp) / "highd", Path(tmp) / "out"
         _synth_in_parallel(data, training_synth_jobs())
@@ -135,6 +137,7 @@ def make_training(dest: Path = REPO / "training" / "data") -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m mil.shipped_data [--only scenarios|training]``."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", choices=("scenarios", "training"), help="only one of the two")
     args = ap.parse_args(argv)

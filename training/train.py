@@ -49,6 +49,7 @@ class TrainConfig:
 
 @dataclass
 class TrainResult:
+    """A trained model with its checkpoint, loss history and why training stopped."""
     model: torch.nn.Module
     checkpoint: dict
     history: list[dict]
@@ -58,6 +59,7 @@ class TrainResult:
 
 
 def pick_device(name: str) -> torch.device:
+    """The torch device for ``auto``/``cpu``/``cuda`` (InputError when CUDA is asked for but absent)."""
     if name == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
     if name == "cuda" and not torch.cuda.is_available():
@@ -268,6 +270,7 @@ def train_model(dataset: Dataset, split: Split, config: TrainConfig,
 
 
 def save_checkpoint(ckpt: dict, path: str | Path) -> Path:
+    """Write a checkpoint (torch.save) to ``path``, creating its folder."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".tmp")

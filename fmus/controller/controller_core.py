@@ -126,6 +126,7 @@ class MpcParams:
 
 @dataclass
 class MpcResult:
+    """What one :meth:`MpcController.step` returns."""
     a_cmd_mps2: float  # command to apply now [m/s^2]
     status: int  # STATUS_SOLVED / STATUS_INACCURATE / STATUS_FAILED (of the plan in use)
     solve_time_s: float  # wall time of this call's QP solve, 0 when the command was held [s]
@@ -292,6 +293,7 @@ class MpcController:
         }
 
     def set_state(self, state: dict[str, np.ndarray]) -> None:
+        """Restore what :meth:`get_state` returned (the horizon must match)."""
         z = np.asarray(state["z"], dtype=float)
         if z.shape != (self.nz,):
             raise ValueError(f"MPC state 'z' has shape {z.shape}, expected ({self.nz},)")
@@ -307,6 +309,7 @@ class MpcController:
 
     @property
     def last_command_mps2(self) -> float:
+        """The command applied last (held between samples)."""
         return self._u_prev
 
     # -- one control step -------------------------------------------------------------------

@@ -59,6 +59,7 @@ OUTPUTS = tuple(adapter.OUTPUT_START)
 
 
 class MilController(fmi_base.DeclaredSlave):
+    """The controller FMU: the MPC core behind FMI 2.0 co-simulation (variables: docs/fmus.md)."""
     description = ("Linear MPC adaptive cruise controller (constant time gap, ISO 15622 "
                    "limits, soft safety constraints, OSQP via CasADi, warm start)")
 
@@ -103,6 +104,7 @@ class MilController(fmi_base.DeclaredSlave):
 
     # -- model description ------------------------------------------------------------------
     def to_xml(self, model_options=None):
+        """pythonfmu's model description with units and ModelStructure added."""
         root = super().to_xml(model_options or {})
         no_feedthrough = {name: () for name in OUTPUTS}  # computed in doStep only
         return fmi_base.complete_model_description(root, self._decl.units, no_feedthrough,
@@ -123,6 +125,7 @@ class MilController(fmi_base.DeclaredSlave):
     # set_/get_* and terminate: fmi_base.DeclaredSlave
     @fmi_base.fmi_entry
     def exit_initialization_mode(self):
+        """Build the MPC from the parameters and its solver calls."""
         self._ensure_core()
         self._core.prepare(bool(self.use_ref))
         self._initialized = True
@@ -139,6 +142,7 @@ class MilController(fmi_base.DeclaredSlave):
 
     @fmi_base.fmi_entry
     def do_step(self, current_time, step_size):
+        """One MPC step from the inputs at the step's start (adapter: inputs -> step -> outputs)."""
         self._ensure_core()
         self._time = current_time
         self._apply_tunables()

@@ -135,10 +135,12 @@ class Plant:
         self.collided = False  # latched by step(): an in-lane vehicle ahead overlapped the SV
 
     def get_state(self) -> dict[str, float]:
+        """Everything :meth:`step` depends on besides its arguments."""
         return {"x_m": self.x_m, "v_mps": self.v_mps, "a_act_mps2": self.a_act_mps2,
                 "a_mps2": self.a_mps2, "collided": self.collided}
 
     def set_state(self, state: dict[str, float]) -> None:
+        """Restore what :meth:`get_state` returned."""
         self.x_m = float(state["x_m"])
         self.v_mps = float(state["v_mps"])
         self.a_act_mps2 = float(state["a_act_mps2"])

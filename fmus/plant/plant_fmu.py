@@ -36,6 +36,7 @@ VEHICLE_INPUT_NAMES = tuple(f"{w}_{n}" for w in WHO for n in (*VEHICLE_INPUTS, "
 
 
 class MilPlant(fmi_base.DeclaredSlave):
+    """The plant FMU: SV dynamics and forward sensor behind FMI 2.0 co-simulation."""
     description = ("Subject-vehicle longitudinal dynamics (first-order actuator lag, exact "
                    "discretisation) with a forward sensor for the nearest in-lane vehicle")
 
@@ -89,6 +90,7 @@ class MilPlant(fmi_base.DeclaredSlave):
 
     # -- model description ------------------------------------------------------------------
     def to_xml(self, model_options=None):
+        """pythonfmu's model description with units and ModelStructure added."""
         root = super().to_xml(model_options or {})
         feedthrough = {name: VEHICLE_INPUT_NAMES for name in (*SENSOR_OUTPUTS, "collision")}
         feedthrough["pv_d_m"] = ("pv_x_m", "pv_length_m")
@@ -135,11 +137,13 @@ class MilPlant(fmi_base.DeclaredSlave):
 
     @fmi_base.fmi_entry
     def exit_initialization_mode(self):
+        """Freeze the parameters: the core is built from them."""
         self._ensure_core()
         self._initialized = True
 
     @fmi_base.fmi_entry
     def do_step(self, current_time, step_size):
+        """Advance the SV by one step under the command (adapter)."""
         self._adapter.step(self._inputs(), step_size)
         self._sensed = None
         return True

@@ -23,6 +23,7 @@ RESOURCE_SUBDIR = "lstm"
 
 
 class MilPredictor(fmi_base.DeclaredSlave):
+    """The predictor FMU: the streaming LSTM behind FMI 2.0 co-simulation."""
     description = ("LSTM predictor of the subject vehicle's human-like acceleration during a "
                    "cut-in (numpy inference of the weights in resources/lstm)")
 
@@ -55,6 +56,7 @@ class MilPredictor(fmi_base.DeclaredSlave):
                           " s", "m/s2", getter=lambda i=k - 1: float(self._pred[i]))
 
     def to_xml(self, model_options=None):
+        """pythonfmu's model description with units and ModelStructure added."""
         root = super().to_xml(model_options or {})
         deps = {name: () for name in self._decl.outputs}  # computed in doStep only
         return fmi_base.complete_model_description(root, self._decl.units, deps, deps)
@@ -63,6 +65,7 @@ class MilPredictor(fmi_base.DeclaredSlave):
     # set_/get_* and terminate: fmi_base.DeclaredSlave
     @fmi_base.fmi_entry
     def do_step(self, current_time, step_size):
+        """Feed one frame to the LSTM and publish its prediction on the MPC grid (adapter)."""
         raw = {name: getattr(self, name) for name in INPUTS}
         self.a_pred_next, self._pred, self.in_domain, self.domain_weight = (
             self._adapter.step(raw, step_size))

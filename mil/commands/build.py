@@ -12,6 +12,7 @@ HELP = ("build the plant, predictor and controller FMUs (and your own, --fmu), c
 
 
 def add_arguments(parser) -> None:
+    """The options of `mil build`."""
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="output folder (default: build/fmus/ in the repository)")
     parser.add_argument("--force", action="store_true",
@@ -41,6 +42,7 @@ def check_predictor_resources(folder_arg: str) -> None:
 
 
 def run(args) -> int:
+    """Build (or reuse) the FMUs and print each one's path and SHA-256; the exit code."""
     if args.predictor_resources:
         check_predictor_resources(args.predictor_resources)
     try:

@@ -12,6 +12,7 @@ HELP = ("compare the predictors on held-out events (metrics.json + HTML report);
 
 
 def add_arguments(parser) -> None:
+    """The options of `mil evaluate` (the training options included)."""
     parser.add_argument("--out", default="reports/training",
                         help="output folder (default: %(default)s)")
     parser.add_argument("--seeds", default="0,1,2", help="comma-separated training seeds")
@@ -28,6 +29,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    """Train and compare the predictors; exit code 1 when an acceptance check fails."""
     from training.evaluate import ALL_MODELS, EvalConfig, format_table, run_evaluation
 
     try:

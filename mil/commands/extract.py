@@ -41,6 +41,7 @@ def _id_list(text: str) -> list[int]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of `mil extract`: outputs, windows, cut-in thresholds, scenarios."""
     parser.add_argument("highd_dir", metavar="HIGHD_DIR", help="folder with XX_tracks.csv, ...")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="output folder (events.csv, features.csv, extract.json, scenarios/)")
@@ -87,6 +88,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
+    """Extract the cut-ins and write events, features and scenarios; the exit code."""
     from mil.cutins.extract import INJECTED_FILE, extract  # pandas: only when extracting
     from mil.cutins.scenarios import ScenarioOptions
 

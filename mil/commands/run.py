@@ -10,6 +10,7 @@ HELP = "run scenarios through the FMU closed loop and write HTML/JUnit/JSON repo
 
 
 def add_arguments(parser) -> None:
+    """The options of `mil run`."""
     parser.add_argument("patterns", nargs="+", metavar="PATTERN",
                         help="scenario files, folders or glob patterns (scenarios/cutin_*.yaml)")
     parser.add_argument("--system", action="append", metavar="NAME", default=None,
@@ -39,6 +40,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    """Check the inputs, simulate every scenario under its systems, write the report; the exit code (mil.errors)."""
     from mil.sim.plan import verify  # numpy, fmpy, CasADi: only when running
 
     if args.jobs is not None and args.jobs < 1:

@@ -7,6 +7,7 @@ HELP = "write synthetic highD-format recordings (+ injected_cutins.csv ground tr
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of `mil synth`."""
     parser.add_argument("--out", metavar="DIR", help="output folder (required unless --stats)")
     parser.add_argument("--stats", metavar="DIR", default=None,
                         help="print the tracksMeta statistics of the recordings in DIR beside "
@@ -43,6 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Write the synthetic recordings (or print their statistics); the exit code."""
     from mil.errors import InputError
     from mil.synth import SynthConfig, synthesize
 

@@ -57,6 +57,7 @@ def train_config(args, **fields):
 
 
 def add_arguments(parser) -> None:
+    """The options of `mil train` (the shared training options included)."""
     parser.add_argument("--out", default="reports/training/train",
                         help="output folder for checkpoint and history (default: %(default)s)")
     parser.add_argument("--model", default="lstm", choices=("lstm", "ann"),
@@ -70,6 +71,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    """Train one model, report its held-out metrics, export it; the exit code (3: no finite validation loss)."""
     import numpy as np
 
     from training.dataset import load_dataset, split_events

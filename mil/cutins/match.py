@@ -14,6 +14,7 @@ KEYS = ["recording_id", "sv_id", "pv_id"]
 
 @dataclass(frozen=True)
 class MatchResult:
+    """Detected events matched against the injected ground truth."""
     true_positives: int
     false_positives: int
     false_negatives: int
@@ -23,11 +24,13 @@ class MatchResult:
 
     @property
     def recall(self) -> float:
+        """Share of the injected cut-ins that were detected."""
         n = self.true_positives + self.false_negatives
         return self.true_positives / n if n else 1.0
 
     @property
     def precision(self) -> float:
+        """Share of the detected cut-ins that were injected."""
         n = self.true_positives + self.false_positives
         return self.true_positives / n if n else 1.0
 

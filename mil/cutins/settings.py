@@ -70,10 +70,12 @@ class CutinThresholds:
         return out
 
     def validate(self) -> CutinThresholds:
+        """Self, or ValidationError listing every invalid setting."""
         problems = self.problems()
         if problems:
             raise ValidationError(problems)
         return self
 
     def as_dict(self) -> dict[str, Any]:
+        """The settings by name (for extract.json)."""
         return asdict(self)

@@ -57,6 +57,7 @@ def differences(old: Path, new: Path, tolerance: float = 1e-9) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m mil.report.compare OLD NEW``: print the differences; exit 0 when there are none."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("old", type=Path, help="results.json of the reference run")
     parser.add_argument("new", type=Path, help="results.json of the run to check")

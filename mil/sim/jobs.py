@@ -53,10 +53,12 @@ class Job:
 
     @property
     def system_name(self) -> str:
+        """The system's name (as in the report)."""
         return self.system.name
 
     @property
     def key(self) -> str:
+        """``scenario@system``, unique within a run."""
         return f"{self.scenario.name}@{self.system.name}"
 
 

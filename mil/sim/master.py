@@ -45,11 +45,13 @@ _STOP = False  # set by Ctrl-C (mil.sim.pool): the run in progress ends as "inte
 
 
 def request_stop() -> None:
+    """Ask the run in progress to stop at its next step (status interrupted)."""
     global _STOP
     _STOP = True
 
 
 def clear_stop() -> None:
+    """Forget a stop request (before the next run)."""
     global _STOP
     _STOP = False
 
@@ -174,11 +176,13 @@ class CoSimulation:
 
     @property
     def loaded(self) -> dict[str, _LoadedFmu]:
+        """The FMUs extracted and loaded in this process (on first use)."""
         if self._loaded is None:
             self._loaded = {n: load_fmu(n, p) for n, p in self.fmu_paths.items()}
         return self._loaded
 
     def fmu_hashes(self) -> dict[str, str]:
+        """FMU name -> SHA-256 of its file."""
         return {n: file_sha256(p) for n, p in self.fmu_paths.items()}
 
     # Binding ------------------------------------------------------------------------------
@@ -188,6 +192,7 @@ class CoSimulation:
         return _Binding(self, scenario)
 
     def run(self, scenario, binding: _Binding | None = None) -> RunResult:
+        """Simulate one scenario (bound now unless ``binding`` is given)."""
         binding = binding or self.bind(scenario)
         return binding.simulate()
 

@@ -17,6 +17,7 @@ from mil.sim.jobs import Job, JobResult, crash_result, run_job
 
 
 def default_workers() -> int:
+    """Worker processes when -j is not given: every core this process may use."""
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # not Linux

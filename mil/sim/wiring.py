@@ -17,6 +17,7 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class Variable:
+    """One variable of an FMU's model description."""
     name: str
     causality: str  # input / output / parameter / local / calculatedParameter / independent
     variability: str
@@ -37,6 +38,7 @@ class FmuInterface:
 
     @classmethod
     def read(cls, name: str, path: Path) -> FmuInterface:
+        """The interface of the FMU at ``path`` (its modelDescription.xml)."""
         from fmpy import read_model_description
 
         md = read_model_description(str(path))
