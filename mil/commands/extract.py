@@ -10,7 +10,7 @@ from mil.errors import Problem, ValidationError
 
 HELP = "find aggressive cut-ins in highD(-format) recordings; write events, features, scenarios"
 
-# CLI flag -> CutinThresholds field (defaults and their sources: mil.cutins.detect.CutinThresholds)
+# CLI flag -> CutinThresholds field (defaults and their sources: mil.cutins.settings.CutinThresholds)
 _THRESHOLDS = {
     "max_thw_s": (float, "max THW of the SV to the PV at the lane change [s]"),
     "min_sv_decel_mps2": (float, "min strongest SV deceleration after the lane change [m/s^2]"),
@@ -63,7 +63,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--recordings", type=_id_list, metavar="IDS",
                         help="only these recordings, e.g. 1,2,5 or 1-3 (default all)")
     defaults = CutinThresholds()
-    g = parser.add_argument_group("cut-in thresholds (mil.cutins.detect.CutinThresholds)")
+    g = parser.add_argument_group("cut-in thresholds (mil.cutins.settings.CutinThresholds)")
     for name, (typ, text) in _THRESHOLDS.items():
         # default None: "not given", so that only the flags given override the defaults
         shown = text if "default" in text else f"{text} (default {getattr(defaults, name)})"
