@@ -6,7 +6,18 @@ import atexit
 import ctypes
 import shutil
 import tempfile
+from multiprocessing import util
 from pathlib import Path
+
+from fmpy import calloc, extract, free, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
 
 from fmus.build import file_sha256
 from mil.errors import InputError
@@ -27,15 +38,11 @@ class _LoadedFmu:
 
     def __init__(self, name: str, path: Path, sha: str):
         global _EXTRACT_ROOT
-        from fmpy import extract, read_model_description
-
         if _EXTRACT_ROOT is None:
             _EXTRACT_ROOT = Path(tempfile.mkdtemp(prefix="mil-fmus-"))
             atexit.register(_cleanup_extracted)
             # worker processes of multiprocessing end with os._exit (no atexit): their
             # finalizers with an exit priority still run
-            from multiprocessing import util
-
             util.Finalize(None, _cleanup_extracted, exitpriority=10)
         self.name, self.path, self.sha256 = name, path, sha
         self.unzip_dir = Path(extract(str(path), str(_EXTRACT_ROOT / f"{name}-{sha[:16]}")))
@@ -79,20 +86,12 @@ def _shared_callbacks():
     """
     global _CALLBACKS
     if _CALLBACKS is None:
-        from fmpy import calloc, free
-        from fmpy.fmi2 import (
-            fmi2CallbackAllocateMemoryTYPE,
-            fmi2CallbackFreeMemoryTYPE,
-            fmi2CallbackFunctions,
-            fmi2CallbackLoggerTYPE,
-        )
-
         cb = fmi2CallbackFunctions()
         cb.logger = fmi2CallbackLoggerTYPE(_log_message)
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         try:
-            from fmpy.logging import addLoggerProxy
+            from fmpy.logging import addLoggerProxy  # not in every fmpy build
 
             addLoggerProxy(ctypes.byref(cb))
         except Exception:  # noqa: BLE001 - without the proxy the raw format string arrives
@@ -105,10 +104,6 @@ class _Slave:
     """An fmpy FMU2Slave whose library stays loaded; instantiated afresh for every run."""
 
     def __init__(self, loaded: _LoadedFmu, instance: str):
-        from fmpy.fmi2 import (
-            FMU2Slave,
-        )
-
         self.instance = instance
         self.fmu = FMU2Slave(
             guid=loaded.md.guid,
@@ -157,8 +152,6 @@ class _Slave:
 def check_status(function: str, status: int) -> None:
     """Raise like fmpy for an Error/Fatal (or illegal) status of a direct FMI call."""
     if status > 1:
-        from fmpy.fmi1 import FMICallException
-
         raise FMICallException(function=function, status=status)
 
 
