@@ -35,7 +35,10 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
 
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
-        if "default" in text or action.default in (None, False, [], argparse.SUPPRESS):
+        default = action.default
+        shown = not (default is None or default is False or default is argparse.SUPPRESS
+                     or default == [])  # identity: 0 and 0.0 are defaults worth showing
+        if "default" in text or not shown:
             return text
         return f"{text} (default: %(default)s)" if text else "(default: %(default)s)"
 
