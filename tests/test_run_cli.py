@@ -351,7 +351,9 @@ def test_unknown_pattern_and_system_are_bad_input(tmp_path, fmu_dir, capsys):
     good = make_cutin(tmp_path, "cutin_good")
     assert main(["run", str(good), "--system", "warp_drive", "--out", str(tmp_path / "r"),
                  "--no-progress"]) == EXIT_BAD_INPUT
-    assert "unknown system 'warp_drive'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "warp_drive: --system: unknown system 'warp_drive'" in err
+    assert err.count("--system:") == 1  # the field named once
 
 
 def test_keep_going_runs_the_valid_scenarios_and_lists_the_bad_files(tmp_path, fmu_dir):
