@@ -115,6 +115,11 @@ def test_scenarios_dir_and_no_scenarios(tmp_path: Path, capsys):
     assert code == 0, err
     assert not (out / "scenarios").exists() and len(list(scen.glob("cutin_*.yaml"))) >= 1
     assert all("\nsystem: mpc\n" in p.read_text() for p in scen.glob("*.yaml"))
+    old = tmp_path / "old"  # the flag's old name still works, with a warning
+    code, _, err = run_cli(capsys, "extract", str(FIXTURE), "--out", str(old), "--recordings",
+                           "1", "--no-progress", "--controller", "human")
+    assert code == 0 and "warning: --controller is deprecated, use --system" in err
+    assert all("\nsystem: human\n" in p.read_text() for p in (old / "scenarios").glob("*.yaml"))
     out2 = tmp_path / "out2"
     assert run_cli(capsys, "extract", str(FIXTURE), "--out", str(out2), "--no-scenarios",
                    "--no-progress")[0] == 0

@@ -3,10 +3,11 @@ from __future__ import annotations
 
 import argparse
 import re
+import warnings
 from pathlib import Path
 
 from mil.cutins.settings import DEFAULT_WINDOW_AFTER, DEFAULT_WINDOW_BEFORE, CutinThresholds
-from mil.errors import Problem, ValidationError
+from mil.errors import MilDeprecationWarning, Problem, ValidationError
 
 HELP = "find aggressive cut-ins in highD(-format) recordings; write events, features, scenarios"
 
@@ -76,7 +77,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help="scenario end after the lane change [s] (default 12.0)")
     s.add_argument("--system", default="lstm_mpc", metavar="NAME",
                    help="the system the scenarios name (their `system:` field)")
-    s.add_argument("--controller", dest="system", help=argparse.SUPPRESS)  # its old name
+    s.add_argument("--controller", dest="old_system_flag", help=argparse.SUPPRESS)  # old name
     s.add_argument("--source-kind", choices=("synthetic", "highd"),
                    help="provenance kind (default: synthetic if HIGHD_DIR has "
                         "injected_cutins.csv, else highd)")
@@ -92,6 +93,10 @@ def run(args) -> int:
     from mil.cutins.extract import INJECTED_FILE, extract  # pandas: only when extracting
     from mil.cutins.scenarios import ScenarioOptions
 
+    if args.old_system_flag is not None:
+        warnings.warn(MilDeprecationWarning("--controller is deprecated, use --system (it names "
+                                            "the system the scenarios run under)"), stacklevel=2)
+        args.system = args.old_system_flag
     overrides = {k: getattr(args, k) for k in _THRESHOLDS if getattr(args, k) is not None}
     criteria = CutinThresholds(**overrides)
     problems = criteria.problems(source="command line")
