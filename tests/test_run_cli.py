@@ -412,3 +412,19 @@ def test_the_system_is_read_and_its_wiring_checked_once_in_the_parent(tmp_path, 
     monkeypatch.setattr(mil.sim.wiring.FmuInterface, "read", forbidden)
     summary = execute(plan, workers=0, progress=False)  # the jobs run in this process
     assert [r.status for r in summary.results] == ["PASS"], summary.results[0].message
+
+
+def test_every_result_has_one_shape(tmp_path, fmu_dir):
+    from mil.sim.jobs import JobResult, crash_result, run_job
+
+    make_cutin(tmp_path, "cutin_0", gap_at_lc_m=25.0, v_sv_mps=26.0, v_pv_mps=27.0)
+    plan = prepare([str(tmp_path / "cutin_0.yaml")], systems=["mpc"],
+                   out_dir=tmp_path / "report", fmu_paths=built_fmus())
+    ran, crashed = run_job(plan.jobs[0]), crash_result(plan.jobs[0], "worker died")
+    assert isinstance(ran, JobResult) and isinstance(crashed, JobResult)
+    done, failed = ran.to_dict(), crashed.to_dict()
+    assert set(done) - set(failed) == {"outputs"}  # the trace, only where there is one
+    assert set(failed) <= set(done)
+    assert failed["status"] == "ERROR" and failed["message"] == "worker died"
+    assert [v["message"] for v in failed["verdicts"]] == \
+        ["not judged: worker died"] * len(done["verdicts"])
