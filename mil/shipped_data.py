@@ -22,6 +22,7 @@ import tempfile
 from pathlib import Path
 
 from mil.cli import main as mil
+from mil.synth import GENERATOR_VERSION
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -45,8 +46,6 @@ def training_synth_calls() -> list[list[str]]:
 
 def _dataset(*calls: list[str]) -> str:
     """Provenance text: the commands and the generator version that made the recordings."""
-    from mil.synth import GENERATOR_VERSION
-
     return "; ".join(f"mil synth {' '.join(a)}" for a in calls) + \
         f" (generator version {GENERATOR_VERSION})"
 

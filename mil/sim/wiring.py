@@ -39,7 +39,7 @@ class FmuInterface:
     @classmethod
     def read(cls, name: str, path: Path) -> FmuInterface:
         """The interface of the FMU at ``path`` (its modelDescription.xml)."""
-        from fmpy import read_model_description
+        from fmpy import read_model_description  # only here: system files load without fmpy
 
         md = read_model_description(str(path))
         variables = {
