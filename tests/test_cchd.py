@@ -14,10 +14,10 @@ from mil.criteria import FAIL, PASS, Trace
 from mil.criteria.avoidability import simulate_cchd
 from mil.scenario import ReplayedVehicle, Scenario, Source, SvInit, load_scenario, write_scenario
 from mil.scenario.model import derived_series
-from mil.sim.fmu_cache import file_sha256
-from mil.sim.jobs import Job, run_job
+from mil.sim.jobs import run_job
 from mil.sim.master import CoSimulation
-from mil.sim.system import load_system, system_path
+from mil.sim.plan import prepare
+from mil.sim.system import load_system
 
 H = 0.04
 V_SV, V_PV = 30.0, 20.0
@@ -71,7 +71,7 @@ def handmade_cutin(folder: Path, name: str, gap0_m: float, brake_at_s: float,
         name=name, description="hand-made cut-in for the CCHD tests",
         source=Source("synthetic", "tests/test_cchd.py", 1, 1, 2, int(LANE_CHANGE_S * 25),
                       LANE_CHANGE_S, 25.0),
-        step_size_s=H, duration_s=10.0, controller="human",
+        step_size_s=H, duration_s=10.0, system="human",
         sv=SvInit(x_sv0, V_SV, 0.0, length_m), trajectory_file=f"{name}.csv", leader=None,
         pv=ReplayedVehicle(2, length_m),
         criteria={"no_collision": {}, "un_r157_avoidable": {}}, trajectory=traj)
@@ -79,12 +79,9 @@ def handmade_cutin(folder: Path, name: str, gap0_m: float, brake_at_s: float,
 
 
 def _run(scenario_file: Path, system: str) -> dict:
-    sc = load_scenario(scenario_file)
-    fmus = {k: str(v) for k, v in built_fmus().items()}
-    path = system_path(system)
-    job = Job(0, sc, "hash", system, str(path), path.read_text(), fmus,
-              {k: file_sha256(v) for k, v in fmus.items()})
-    return run_job(job)
+    plan = prepare([str(scenario_file)], systems=[system], fmu_paths=built_fmus(),
+                   out_dir=scenario_file.parent / f"report-{system}")
+    return run_job(plan.jobs[0]).to_dict()
 
 
 def _verdict(result: dict, name: str) -> dict:

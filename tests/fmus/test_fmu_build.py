@@ -115,7 +115,7 @@ def test_two_forced_builds_give_byte_identical_fmus(tmp_path, capsys, predictor_
     assert main(args) == 0
     second = {p.name: p.read_bytes() for p in out.glob("*.fmu")}
     assert capsys.readouterr().out == printed  # the same SHA-256 printed
-    assert sorted(first) == ["controller.fmu", "plant.fmu", "predictor.fmu"]
+    assert sorted(first) == ["controller.fmu", "driver.fmu", "plant.fmu", "predictor.fmu"]
     assert first == second
     for name, data in first.items():  # what is printed is the file's SHA-256
         assert f"sha256 {hashlib.sha256(data).hexdigest()}" in printed, name
