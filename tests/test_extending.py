@@ -36,7 +36,7 @@ def test_worked_example_builds_wires_and_runs_your_own_controller(tmp_path):
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
     done = subprocess.run(["bash", "-e", "-c", worked_example()], cwd=tmp_path, env=env,
                           capture_output=True, text=True, timeout=600)
-    assert done.returncode == 1, done.stdout + done.stderr  # 1: a criterion failed, no error
+    assert done.returncode == 0, done.stdout + done.stderr  # as the page says: both pass
     out = tmp_path / "my_fmus"
     assert sorted(p.name for p in (out / "gentle").iterdir()) == [
         "gentle_adapter.py", "gentle_core.py", "gentle_fmu.py", "gentle_qp.py"]
