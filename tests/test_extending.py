@@ -52,7 +52,6 @@ def test_worked_example_builds_wires_and_runs_your_own_controller(tmp_path):
     assert set(doc["provenance"]["fmus"]) == {"plant", "controller", "gentle"}
     assert f"sha256 {doc['provenance']['fmus']['gentle']['sha256']}" in done.stdout
     # the change did what it says: the gentler ACC keeps a longer time headway
-    scenario = "cutin_r01_sv0031_pv0030_f00700"
-    gentle = final_thw_s(out / "report" / "scenarios" / f"{scenario}.gentle_mpc.csv")
-    shipped = final_thw_s(out / "report" / "scenarios" / f"{scenario}.mpc.csv")
+    gentle = final_thw_s(out / "report" / runs["gentle_mpc"]["trace_csv"])
+    shipped = final_thw_s(out / "report" / runs["mpc"]["trace_csv"])
     assert gentle > shipped + 0.2, (gentle, shipped)

@@ -262,7 +262,7 @@ def test_after_a_worker_crash_the_pool_is_rebuilt_at_full_size(tmp_path, monkeyp
                    fmu_paths={"plant": built_fmus()["plant"]})
     plan.jobs[0].crash = CrashOnUnpickle()  # the worker dies as it receives this job
     summary = execute(plan, workers=2, progress=False)
-    by = {r["scenario"]: r["status"] for r in summary.results}
+    by = {r.scenario: r.status for r in summary.results}
     assert by.pop("s0") == "ERROR" and set(by.values()) <= {"PASS", "FAIL"} and len(by) == 5
     assert sizes[0] == (6, 2)
     assert sizes[1][1] == min(2, sizes[1][0])  # the rest: a full-size pool again
