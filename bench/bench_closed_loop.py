@@ -53,6 +53,7 @@ def _systems():
 def realtime_factors(scenario_path: Path, fmus: dict[str, Path], repeat: int) -> None:
     from mil.scenario import load_scenario
     from mil.sim.master import CoSimulation
+    from mil.sim.reference import run_in_process
 
     sc = load_scenario(scenario_path)
     print(f"\n1. one scenario: {sc.name} ({sc.duration_s:g} s at {sc.step_size_s:g} s steps), "
@@ -61,14 +62,14 @@ def realtime_factors(scenario_path: Path, fmus: dict[str, Path], repeat: int) ->
     for name, system in _systems():
         binding = CoSimulation(system, fmus).bind(sc)
         binding.simulate()  # warm-up: extraction, library loading, solver set-up
-        binding.run_in_process()
+        run_in_process(binding)
         fmu_s, core_s = [], []
         for _ in range(repeat):  # interleaved, so both see the same machine load
             t0 = time.perf_counter()
             r = binding.simulate()
             fmu_s.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
-            binding.run_in_process()
+            run_in_process(binding)
             core_s.append(time.perf_counter() - t0)
             if r.status != "ok":
                 raise SystemExit(f"{name}: {r.message}")
@@ -97,10 +98,10 @@ def sweep(scenarios: list[Path], fmus: dict[str, Path], runs: int, repeat: int) 
             t0 = time.perf_counter()
             results, _ = run_jobs(jobs, workers=workers, progress=False)
             times[workers].append(time.perf_counter() - t0)
-            bad = [r for r in results if r["status"] == "ERROR"]
+            bad = [r for r in results if r.status == "ERROR"]
             if bad:
-                raise SystemExit(f"error: {bad[0]['message']}")
-            cpu[workers] += [r["cpu_s"] for r in results]
+                raise SystemExit(f"error: {bad[0].message}")
+            cpu[workers] += [r.cpu_s for r in results]
     t1, t2 = statistics.median(times[1]), statistics.median(times[2])
     print(f"{'workers':>8} {'wall s':>8} {'runs/s':>8} {'CPU s per run':>14}")
     for w, t in ((1, t1), (2, t2)):

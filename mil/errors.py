@@ -77,10 +77,12 @@ class InputError(MilError):
         self.file, self.field = file, field
         where = ": ".join(_printable(x, 300) for x in (file, field) if x)
         message = _printable(message, 600)
+        self.message = message
         super().__init__(f"{where}: {message}" if where else message)
 
 
-class SimulationError(MilError):
-    """A co-simulation could not go on (FMU error status, NaN output, ...)."""
+class MilDeprecationWarning(FutureWarning):
+    """An input that still works but will not forever (an old field name, say).
 
-    exit_code = EXIT_ERROR
+    A FutureWarning, so Python shows it by default; the ``mil`` command prints it as one
+    line ``mil <command>: warning: <message>``."""

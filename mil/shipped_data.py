@@ -22,6 +22,7 @@ import tempfile
 from pathlib import Path
 
 from mil.cli import main as mil
+from mil.synth import GENERATOR_VERSION
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -45,8 +46,6 @@ def training_synth_calls() -> list[list[str]]:
 
 def _dataset(*calls: list[str]) -> str:
     """Provenance text: the commands and the generator version that made the recordings."""
-    from mil.synth import GENERATOR_VERSION
-
     return "; ".join(f"mil synth {' '.join(a)}" for a in calls) + \
         f" (generator version {GENERATOR_VERSION})"
 
@@ -102,6 +101,7 @@ def training_synth_jobs() -> list[list[str]]:
 
 
 def make_scenarios(dest: Path = REPO / "scenarios") -> None:
+    """Regenerate ``scenarios/`` (seed 2027) with `mil synth` + `mil extract`."""
     with tempfile.TemporaryDirectory() as tmp:
         data, out = Path(tmp) / "highd", Path(tmp) / "out"
         _synth(data, SCENARIO_SYNTH)
@@ -118,6 +118,7 @@ def make_scenarios(dest: Path = REPO / "scenarios") -> None:
 
 
 def make_training(dest: Path = REPO / "training" / "data") -> None:
+    """Regenerate ``training/data/`` (seed 2026) with `mil synth` + `mil extract`."""
     with tempfile.TemporaryDirectory() as tmp:
         data, out = Path(tmp) / "highd", Path(tmp) / "out"
         _synth_in_parallel(data, training_synth_jobs())
@@ -135,6 +136,7 @@ def make_training(dest: Path = REPO / "training" / "data") -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m mil.shipped_data [--only scenarios|training]``."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", choices=("scenarios", "training"), help="only one of the two")
     args = ap.parse_args(argv)

@@ -205,9 +205,9 @@ def test_a_crashing_worker_costs_only_its_own_scenario(tmp_path, fmu_dir):
     plan.jobs[1].crash = CrashOnUnpickle()  # the worker dies as it receives this job
     summary = execute(plan, workers=2, progress=False)
     assert summary.exit_code == EXIT_ERROR
-    by = {r["scenario"]: r for r in summary.results}
-    assert by["cutin_1"]["status"] == "ERROR" and "crashed" in by["cutin_1"]["message"]
-    assert [by[f"cutin_{k}"]["status"] for k in (0, 2, 3)] == ["PASS"] * 3
+    by = {r.scenario: r for r in summary.results}
+    assert by["cutin_1"].status == "ERROR" and "crashed" in by["cutin_1"].message
+    assert [by[f"cutin_{k}"].status for k in (0, 2, 3)] == ["PASS"] * 3
     doc = results(tmp_path / "report")
     assert doc["run"]["state"] == "complete" and len(doc["results"]) == 4
     junit_ok(tmp_path / "report" / "junit.xml")
@@ -351,7 +351,9 @@ def test_unknown_pattern_and_system_are_bad_input(tmp_path, fmu_dir, capsys):
     good = make_cutin(tmp_path, "cutin_good")
     assert main(["run", str(good), "--system", "warp_drive", "--out", str(tmp_path / "r"),
                  "--no-progress"]) == EXIT_BAD_INPUT
-    assert "unknown system 'warp_drive'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "warp_drive: --system: unknown system 'warp_drive'" in err
+    assert err.count("--system:") == 1  # the field named once
 
 
 def test_keep_going_runs_the_valid_scenarios_and_lists_the_bad_files(tmp_path, fmu_dir):
@@ -389,3 +391,40 @@ def test_unreachable_scheduler_is_bad_input(tmp_path, fmu_dir, capsys):
                  "--fmus", str(fmu_dir), "--no-progress"])
     assert code == EXIT_BAD_INPUT and not out.exists()
     assert "cannot reach the Dask scheduler at 'tcp://127.0.0.1:9'" in capsys.readouterr().err
+
+
+def test_the_system_is_read_and_its_wiring_checked_once_in_the_parent(tmp_path, fmu_dir,
+                                                                      monkeypatch):
+    import mil.sim.master
+    import mil.sim.wiring
+
+    make_cutin(tmp_path, "cutin_0", gap_at_lc_m=25.0, v_sv_mps=26.0, v_pv_mps=27.0)
+    system_file = tmp_path / "mine.yaml"
+    system_file.write_text((SYSTEMS_DIR / "mpc.yaml").read_text())
+    plan = prepare([str(tmp_path / "cutin_0.yaml")], systems=[str(system_file)],
+                   out_dir=tmp_path / "report", fmu_paths=built_fmus())
+    system_file.unlink()  # the jobs carry the parsed system, not its path
+
+    def forbidden(*_args, **_kwargs):
+        raise AssertionError("read or checked again after prepare()")
+
+    monkeypatch.setattr(mil.sim.master, "check_wiring", forbidden)
+    monkeypatch.setattr(mil.sim.wiring.FmuInterface, "read", forbidden)
+    summary = execute(plan, workers=0, progress=False)  # the jobs run in this process
+    assert [r.status for r in summary.results] == ["PASS"], summary.results[0].message
+
+
+def test_every_result_has_one_shape(tmp_path, fmu_dir):
+    from mil.sim.jobs import JobResult, crash_result, run_job
+
+    make_cutin(tmp_path, "cutin_0", gap_at_lc_m=25.0, v_sv_mps=26.0, v_pv_mps=27.0)
+    plan = prepare([str(tmp_path / "cutin_0.yaml")], systems=["mpc"],
+                   out_dir=tmp_path / "report", fmu_paths=built_fmus())
+    ran, crashed = run_job(plan.jobs[0]), crash_result(plan.jobs[0], "worker died")
+    assert isinstance(ran, JobResult) and isinstance(crashed, JobResult)
+    done, failed = ran.to_dict(), crashed.to_dict()
+    assert set(done) - set(failed) == {"outputs"}  # the trace, only where there is one
+    assert set(failed) <= set(done)
+    assert failed["status"] == "ERROR" and failed["message"] == "worker died"
+    assert [v["message"] for v in failed["verdicts"]] == \
+        ["not judged: worker died"] * len(done["verdicts"])

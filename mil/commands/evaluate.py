@@ -2,13 +2,17 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from mil.commands.train import add_training_arguments, train_config
+from mil.errors import EXIT_FAIL, EXIT_OK, InputError
 
-HELP = "compare the predictors on held-out events (metrics.json + HTML report)"
+HELP = ("compare the predictors on held-out events (metrics.json + HTML report); exit code 1 "
+        "when an acceptance check fails")
 
 
 def add_arguments(parser) -> None:
+    """The options of `mil evaluate` (the training options included)."""
     parser.add_argument("--out", default="reports/training",
                         help="output folder (default: %(default)s)")
     parser.add_argument("--seeds", default="0,1,2", help="comma-separated training seeds")
@@ -25,9 +29,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from pathlib import Path
-
-    from mil.errors import InputError
+    """Train and compare the predictors; exit code 1 when an acceptance check fails."""
     from training.evaluate import ALL_MODELS, EvalConfig, format_table, run_evaluation
 
     try:
@@ -46,4 +48,5 @@ def run(args) -> int:
     metrics = run_evaluation(cfg)
     print(format_table(metrics))
     print(f"report: {Path(args.out) / 'index.html'}; metrics: {Path(args.out) / 'metrics.json'}")
-    return 0
+    failed = [c["check"] for c in metrics["acceptance"] if not c["pass"]]
+    return EXIT_FAIL if failed else EXIT_OK
