@@ -22,3 +22,17 @@ def predictor_resources(tmp_path_factory) -> Path:
 def fmu_paths(tmp_path_factory, predictor_resources) -> dict[str, Path]:
     out = tmp_path_factory.mktemp("fmus")
     return build_all(out, predictor_resources=predictor_resources)
+
+
+@pytest.fixture(scope="session")
+def native_fmu_paths(tmp_path_factory, predictor_resources) -> dict[str, Path]:
+    """The native (C) FMUs, built once per session with the same predictor weights."""
+    from fmus.native.build import build_native_all, find_compiler
+
+    try:
+        find_compiler()
+    except FileNotFoundError as exc:
+        pytest.skip(str(exc))
+    out = tmp_path_factory.mktemp("fmus_native")
+    results = build_native_all(out, predictor_resources=predictor_resources)
+    return {r.name: r.path for r in results}

@@ -1,0 +1,316 @@
+"""Build the native (C, no Python at run time) FMUs: ``mil build --native``.
+
+The interface of each native FMU is the Python FMU's: the Python FMU is built first
+(``fmus/build.py``, cached) and its ``modelDescription.xml`` is the source of the native
+one, so names, value references, causalities, variabilities, units, descriptions, start
+values and ``ModelStructure`` are the same by construction. The native build then
+
+* sets its own ``modelIdentifier`` (``<modelName>Native``), GUID and capability flags,
+  adds ``min``/``max`` (:data:`RANGES`), log categories and a ``DefaultExperiment`` with a
+  stop time;
+* generates ``model_vars.h`` (value references, start values, ranges) from that XML;
+* stages the C sources in the FMU's ``sources/`` (``common/mil_fmi2.c``, the model's
+  ``model.c``, code generated from the Python cores, FMI headers from FMPy) with a
+  ``buildDescription.xml``, and the model's data in ``resources/``;
+* compiles ``binaries/linux64/<modelIdentifier>.so`` with the system C compiler.
+
+Every native FMU is cached by a content hash like the Python ones. Nothing here imports
+``mil``.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import uuid
+import zipfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+HERE = Path(__file__).resolve().parent
+DEFAULT_NATIVE_OUT_DIR = HERE.parent.parent / "build" / "fmus-native"
+NATIVE_NAMES = ("plant",)
+COMMON_SOURCES = ("mil_fmi2.c", "mil_fmi2.h")
+FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared", "-fvisibility=default",
+          "-ffp-contract=off")  # no FMA contraction: the same rounding as the Python cores
+#: Stop time written into DefaultExperiment (the shipped cut-in scenarios last 10-20 s).
+DEFAULT_STOP_TIME_S = 20.0
+
+#: Inclusive ranges written as min/max and enforced by fmi2Set* (value not set, fmi2Error).
+#: Only bounds the Python cores reject outside of; strict ones (tau_s > 0) are checked at
+#: fmi2ExitInitializationMode with a message.
+RANGES: dict[str, dict[str, tuple[float | None, float | None]]] = {
+    "plant": {"v0_mps": (0.0, None), "a_min_mps2": (None, 0.0), "a_max_mps2": (0.0, None),
+              "tau_s": (0.0, None), "length_m": (0.0, None), "sensor_range_m": (0.0, None),
+              "rolling_coeff": (0.0, None), "drag_per_m": (0.0, None),
+              "grade_rad": (-0.5, 0.5), "leader_length_m": (0.0, None),
+              "pv_length_m": (0.0, None)},
+    "predictor": {"v_sv_mps": (0.0, None), "v_pv_mps": (0.0, None)},
+    "controller": {"v_mps": (0.0, None), "a_min_mps2": (None, 0.0), "a_max_mps2": (0.0, None),
+                   "solver_status": (0, 2)},
+}
+SETTABLE_CAUSALITY = {("parameter", "fixed"): "p", ("parameter", "tunable"): "t",
+                      ("input", None): "u"}
+
+
+@dataclass
+class NativeSpec:
+    """What one native FMU is made of."""
+
+    name: str
+    model_dir: Path  # fmus/native/<name>/: model.c, model.h
+    #: (python FMU path, stage dir) -> extra generated sources/resources; returns hash input
+    generate: Callable[[Path, Path], None] | None = None
+    extra_sources: tuple[Path, ...] = ()
+
+
+@dataclass
+class NativeBuildResult:
+    name: str
+    path: Path
+    rebuilt: bool
+    digest: str
+
+
+def _fmi_header_dir() -> Path:
+    import fmpy
+
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+def find_compiler() -> str:
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if not cc:
+        raise FileNotFoundError("no C compiler: the native FMUs need cc or gcc on PATH "
+                                "(or CC set)")
+    return cc
+
+
+# -- model description ---------------------------------------------------------------------
+def native_model_description(python_xml: bytes, name: str, guid: str) -> ET.Element:
+    """The native FMU's model description from the Python FMU's."""
+    root = ET.fromstring(python_xml)
+    model_name = root.get("modelName")
+    root.set("guid", "{" + guid + "}")
+    root.set("generationTool", "mil native build (fmus/native/build.py)")
+    root.attrib.pop("generationDateAndTime", None)
+    cs = root.find("CoSimulation")
+    for key in list(cs.attrib):
+        del cs.attrib[key]
+    cs.attrib.update({
+        "modelIdentifier": f"{model_name}Native",
+        "needsExecutionTool": "false",
+        "canHandleVariableCommunicationStepSize": "false" if name == "predictor" else "true",
+        "canInterpolateInputs": "false",
+        "maxOutputDerivativeOrder": "0",
+        "canRunAsynchronuously": "false",
+        "canBeInstantiatedOnlyOncePerProcess": "false",
+        "canNotUseMemoryManagementFunctions": "true",
+        "canGetAndSetFMUstate": "true",
+        "canSerializeFMUstate": "true",
+        "providesDirectionalDerivative": "false",
+    })
+    ET.SubElement(ET.SubElement(cs, "SourceFiles"), "File", {"name": "mil_fmi2.c"})
+    cs.find("SourceFiles").append(ET.Element("File", {"name": "model.c"}))
+    for old in root.findall("LogCategories") + root.findall("DefaultExperiment"):
+        root.remove(old)
+    cats = ET.Element("LogCategories")
+    for cat, text in (("logEvents", "Information (parameter changes, solver notes)"),
+                      ("logStatusWarning", "Messages with status fmi2Warning"),
+                      ("logStatusDiscard", "Messages with status fmi2Discard"),
+                      ("logStatusError", "Messages with status fmi2Error"),
+                      ("logStatusFatal", "Messages with status fmi2Fatal (never sent)"),
+                      ("logAll", "All messages")):
+        ET.SubElement(cats, "Category", {"name": cat, "description": text})
+    experiment = ET.Element("DefaultExperiment", {
+        "startTime": "0.0", "stopTime": repr(DEFAULT_STOP_TIME_S), "stepSize": "0.04"})
+    children = list(root)
+    pos = next(i for i, c in enumerate(children) if c.tag == "ModelVariables")
+    root.insert(pos, experiment)
+    root.insert(pos, cats)
+    ranges = RANGES.get(name, {})
+    for sv in root.find("ModelVariables"):
+        lo, hi = ranges.get(sv.get("name"), (None, None))
+        typed = sv[0]
+        if lo is not None:
+            typed.set("min", _fmt(lo, typed.tag))
+        if hi is not None:
+            typed.set("max", _fmt(hi, typed.tag))
+    ET.indent(root, "  ")
+    return root
+
+
+def _fmt(value: float, tag: str) -> str:
+    return str(int(value)) if tag == "Integer" else repr(float(value))
+
+
+def variables_header(root: ET.Element, guid: str) -> str:
+    """``model_vars.h``: the C view of the model description."""
+    rows = []
+    for sv in root.find("ModelVariables"):
+        typed = sv[0]
+        kind = {"Real": "r", "Integer": "i", "Boolean": "b"}[typed.tag]
+        caus = sv.get("causality", "local")
+        var = sv.get("variability", "continuous")
+        code = "y" if caus == "output" else SETTABLE_CAUSALITY.get(
+            (caus, var if caus == "parameter" else None), "l")
+        start = typed.get("start", "0")
+        start_value = {"true": 1.0, "false": 0.0}.get(start, None)
+        start_value = float(start) if start_value is None else start_value
+        lo = float(typed.get("min", "-inf"))
+        hi = float(typed.get("max", "inf"))
+        rows.append((int(sv.get("valueReference")), sv.get("name"), kind, code, start_value,
+                     lo, hi))
+    rows.sort()
+    if [r[0] for r in rows] != list(range(len(rows))):
+        raise ValueError("value references are not 0..n-1: the native frame indexes by them")
+    ident = root.find("CoSimulation").get("modelIdentifier")
+
+    def c_double(x: float) -> str:
+        return {"inf": "INFINITY", "-inf": "-INFINITY"}.get(repr(x), repr(x))
+
+    lines = ["/* generated by fmus/native/build.py from modelDescription.xml: do not edit */",
+             "#ifndef MIL_MODEL_VARS_H", "#define MIL_MODEL_VARS_H", "#include <math.h>",
+             f'#define MODEL_IDENTIFIER "{ident}"', f'#define MODEL_GUID "{{{guid}}}"',
+             f"#define NV {len(rows)}"]
+    lines += [f"#define VR_{name} {vr}" for vr, name, *_ in rows]
+    lines.append("static const char *const VAR_NAME[NV] = {"
+                 + ", ".join(f'"{r[1]}"' for r in rows) + "};")
+    lines.append("static const char VAR_KIND[NV] = {" + ", ".join(f"'{r[2]}'" for r in rows)
+                 + "};")
+    lines.append("static const char VAR_CAUSALITY[NV] = {"
+                 + ", ".join(f"'{r[3]}'" for r in rows) + "};")
+    for label, col in (("VAR_START", 4), ("VAR_MIN", 5), ("VAR_MAX", 6)):
+        lines.append(f"static const double {label}[NV] = {{"
+                     + ", ".join(c_double(r[col]) for r in rows) + "};")
+    lines.append("#endif")
+    return "\n".join(lines) + "\n"
+
+
+def build_description(root: ET.Element) -> str:
+    ident = root.find("CoSimulation").get("modelIdentifier")
+    files = "".join(f'      <SourceFile name="{f}"/>\n'
+                    for f in ("mil_fmi2.c", "model.c"))
+    return ('<?xml version="1.0" encoding="UTF-8"?>\n'
+            '<fmiBuildDescription fmiVersion="2.0">\n'
+            f'  <BuildConfiguration modelIdentifier="{ident}">\n'
+            '    <SourceFileSet language="C99">\n' + files +
+            '    </SourceFileSet>\n  </BuildConfiguration>\n</fmiBuildDescription>\n')
+
+
+# -- staging and compiling -----------------------------------------------------------------
+def _python_fmu(name: str, cache_dir: Path, predictor_resources: Path | None) -> Path:
+    from fmus import build as python_build
+
+    spec = python_build.fmu_specs(predictor_resources)[name]
+    return python_build.build_fmu(spec, cache_dir).path
+
+
+def _model_files(name: str) -> list[Path]:
+    folder = HERE / name
+    return sorted(p for p in folder.iterdir() if p.suffix in (".c", ".h", ".py")
+                  and p.name != "__init__.py") if folder.is_dir() else []
+
+
+def native_content_hash(name: str, python_fmu: Path) -> str:
+    """SHA-256 over the Python FMU's model description and resources, the C sources,
+    the generators and this file."""
+    h = hashlib.sha256()
+    with zipfile.ZipFile(python_fmu) as zf:
+        for info in sorted(zf.infolist(), key=lambda i: i.filename):
+            if info.filename == "modelDescription.xml":
+                root = ET.fromstring(zf.read(info))
+                for key in ("guid", "generationDateAndTime"):
+                    root.attrib.pop(key, None)
+                h.update(ET.tostring(root))
+            elif info.filename.startswith("resources/lstm/"):
+                h.update(info.filename.encode() + zf.read(info))
+    for f in [Path(__file__), *(HERE / "common" / s for s in COMMON_SOURCES),
+              *_model_files(name)]:
+        h.update(f"\0{f.name}\0".encode() + f.read_bytes())
+    return h.hexdigest()
+
+
+def _generate(name: str, python_fmu: Path, stage: Path) -> None:
+    """Model-specific generated code and resources (the Python cores are the source)."""
+    if name == "predictor":
+        from fmus.native.predictor import generate as gen
+    elif name == "controller":
+        from fmus.native.controller import generate as gen
+    else:
+        return
+    gen.generate(python_fmu, stage)
+
+
+def build_native_fmu(name: str, out_dir: str | Path, force: bool = False,
+                     predictor_resources: str | Path | None = None) -> NativeBuildResult:
+    """Build (or reuse) ``out_dir/<name>.fmu``, the native FMU of ``name``."""
+    if name not in NATIVE_NAMES:
+        raise ValueError(f"unknown FMU name {name!r}; expected one of {list(NATIVE_NAMES)}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    python_fmu = _python_fmu(name, out / ".python", predictor_resources)
+    digest = native_content_hash(name, python_fmu)
+    target, stamp = out / f"{name}.fmu", out / f"{name}.fmu.sha256"
+    if not force and target.is_file() and stamp.is_file() \
+            and stamp.read_text().strip() == digest:
+        return NativeBuildResult(name, target, False, digest)
+    guid = str(uuid.UUID(digest[:32]))
+    with zipfile.ZipFile(python_fmu) as zf:
+        root = native_model_description(zf.read("modelDescription.xml"), name, guid)
+    ident = root.find("CoSimulation").get("modelIdentifier")
+    with tempfile.TemporaryDirectory(prefix=f"mil_native_{name}_") as tmp:
+        stage = Path(tmp)
+        sources = stage / "sources"
+        sources.mkdir()
+        (stage / "resources").mkdir()
+        for f in COMMON_SOURCES:
+            shutil.copy2(HERE / "common" / f, sources / f)
+        for f in _model_files(name):
+            if f.suffix in (".c", ".h"):
+                shutil.copy2(f, sources / f.name)
+        for f in FMI_HEADERS:
+            shutil.copy2(_fmi_header_dir() / f, sources / f)
+        _generate(name, python_fmu, stage)
+        (sources / "model_vars.h").write_text(variables_header(root, guid))
+        (sources / "buildDescription.xml").write_text(build_description(root))
+        (stage / "modelDescription.xml").write_bytes(
+            b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, "unicode").encode())
+        binary = stage / "binaries" / "linux64" / f"{ident}.so"
+        binary.parent.mkdir(parents=True)
+        compile_binary(sources, binary)
+        partial = out / f".{name}.{os.getpid()}.partial.fmu"
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
+            for f in sorted(stage.rglob("*")):
+                if f.is_file():
+                    zf.write(f, f.relative_to(stage).as_posix())
+        os.replace(partial, target)
+    stamp.write_text(digest + "\n")
+    return NativeBuildResult(name, target, True, digest)
+
+
+def compile_binary(sources: Path, binary: Path) -> None:
+    """cc the two translation units of an FMU's sources/ into one shared library."""
+    cmd = [find_compiler(), *CFLAGS, f"-I{sources}", "-o", str(binary),
+           str(sources / "mil_fmi2.c"), str(sources / "model.c"), "-lm"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"compiling {binary.name} failed:\n{' '.join(cmd)}\n{proc.stderr}")
+
+
+def build_native_all(out_dir: str | Path | None = None, force: bool = False,
+                     predictor_resources: str | Path | None = None,
+                     names: tuple[str, ...] | list[str] = NATIVE_NAMES,
+                     ) -> list[NativeBuildResult]:
+    """Build (or reuse) the named native FMUs into ``out_dir`` (default build/fmus-native)."""
+    out = Path(out_dir) if out_dir is not None else DEFAULT_NATIVE_OUT_DIR
+    unknown = [n for n in names if n not in NATIVE_NAMES]
+    if unknown:
+        raise ValueError(f"unknown FMU name(s) {unknown}; expected some of "
+                         f"{list(NATIVE_NAMES)}")
+    return [build_native_fmu(n, out, force, predictor_resources) for n in names]

@@ -1,0 +1,201 @@
+"""The native (C) FMUs as FMUs: the Python FMUs' interface, fmpy's validator, a C host
+with a clean environment, FMU state bit for bit, error statuses instead of fmi2Fatal."""
+from __future__ import annotations
+
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import fmpy
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+from fmu_test_support import FmuRunner
+from test_fmu_state import CASES, _run
+
+from fmus.native.build import NATIVE_NAMES
+
+HERE = Path(__file__).parent
+CC = shutil.which("cc") or shutil.which("gcc")
+FMI_ERROR, FMI_DISCARD = 3, 2
+
+
+def _interface(md):
+    return [(v.name, v.valueReference, v.type, v.causality, v.variability, v.unit,
+             v.start, v.description) for v in md.modelVariables]
+
+
+@pytest.mark.parametrize("name", NATIVE_NAMES)
+def test_same_interface_as_the_python_fmu(native_fmu_paths, fmu_paths, name):
+    native = read_model_description(str(native_fmu_paths[name]))
+    python = read_model_description(str(fmu_paths[name]))
+    assert _interface(native) == _interface(python)
+    assert [(u.variable.name, [d.name for d in u.dependencies or []])
+            for u in native.outputs] == \
+        [(u.variable.name, [d.name for d in u.dependencies or []]) for u in python.outputs]
+    assert not native.coSimulation.needsExecutionTool
+    assert float(native.defaultExperiment.stopTime) > 0
+    assert {c.name for c in native.logCategories} >= {"logStatusError", "logEvents"}
+
+
+@pytest.mark.parametrize("name", NATIVE_NAMES)
+def test_validator_reports_nothing(native_fmu_paths, name):
+    assert validate_fmu(str(native_fmu_paths[name])) == []
+
+
+@pytest.mark.parametrize("name", NATIVE_NAMES)
+def test_sources_inside_and_no_python_in_the_binary(native_fmu_paths, name):
+    with zipfile.ZipFile(native_fmu_paths[name]) as zf:
+        names = zf.namelist()
+        so = [n for n in names if n.startswith("binaries/linux64/")]
+        assert {"sources/mil_fmi2.c", "sources/model.c", "sources/buildDescription.xml",
+                "sources/model_vars.h"} <= set(names)
+        assert len(so) == 1 and not any(n.endswith(".py") for n in names)
+        binary = zf.read(so[0])
+    assert b"libpython" not in binary and b"Py_Initialize" not in binary
+
+
+@pytest.fixture(scope="module")
+def host(tmp_path_factory) -> Path:
+    if CC is None:
+        pytest.skip("no C compiler")
+    exe = tmp_path_factory.mktemp("c_host") / "fmu_host"
+    include = Path(fmpy.__file__).parent / "c-code"
+    subprocess.run([CC, "-O1", "-o", str(exe), str(HERE / "c_host" / "fmu_host.c"),
+                    f"-I{include}", "-ldl"], check=True)
+    return exe
+
+
+def run_in_c_host(host, fmu, tmp_path, steps, args, step_size=0.04):
+    """Run ``fmu`` in the C host with an empty environment (no PYTHONPATH, no preload)."""
+    unzip = tmp_path / fmu.stem
+    with zipfile.ZipFile(fmu) as zf:
+        zf.extractall(unzip)
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    argv = [str(host), str(unzip), md.coSimulation.modelIdentifier, md.guid, str(steps),
+            repr(step_size)]
+    for a in args:
+        kind, rest = a.split(":", 1)
+        var, _, value = rest.partition("=")
+        argv.append(f"{kind}:{vr[var]}" + (f"={value}" if value else ""))
+    proc = subprocess.run(argv, env={}, capture_output=True, text=True, timeout=60)
+    rows = np.array([[float(x) for x in line.split()] for line in proc.stdout.splitlines()])
+    return proc, rows
+
+
+def test_native_plant_in_a_clean_c_host(host, native_fmu_paths, tmp_path):
+    from fmus.plant.plant_core import Plant
+
+    proc, rows = run_in_c_host(host, native_fmu_paths["plant"], tmp_path, 25,
+                               ["init:v0_mps=30", "in:a_cmd_mps2=-2", "out:x_m", "out:v_mps"])
+    assert proc.returncode == 0, proc.stderr
+    plant = Plant(v0_mps=30.0)
+    expected = []
+    for _ in range(25):
+        plant.step(-2.0, 0.04)
+        expected.append((plant.x_m, plant.v_mps))
+    np.testing.assert_array_equal(rows, expected)
+
+
+@pytest.mark.parametrize("name", NATIVE_NAMES)
+@pytest.mark.parametrize("serialize", [False, True])
+def test_state_restore_is_bit_for_bit(native_fmu_paths, name, serialize):
+    inputs, names, params = CASES[name]
+    fmu = FmuRunner(native_fmu_paths[name], f"{name}_state").initialize(**params)
+    other = FmuRunner(native_fmu_paths[name], f"{name}_other").initialize(**params)
+    try:
+        _run(fmu, inputs, names, 0, 10)
+        state = fmu.fmu.getFMUstate()
+        if serialize:
+            blob = fmu.fmu.serializeFMUstate(state)
+            fmu.fmu.freeFMUstate(state)
+            state = other.fmu.deSerializeFMUstate(blob)
+            target, t0 = other, fmu.time
+        else:
+            target, t0 = fmu, fmu.time
+        first = _run(fmu, inputs, names, 10, 25)
+        target.fmu.setFMUstate(state)
+        target.time = t0
+        again = _run(target, inputs, names, 10, 25)
+        assert again == first  # exact equality: bit for bit
+        assert first[0] != first[-1]
+    finally:
+        fmu.close()
+        other.close()
+
+
+def test_bad_serialized_state_is_an_error_not_a_crash(native_fmu_paths):
+    fmu = FmuRunner(native_fmu_paths["plant"], "plant").initialize()
+    try:
+        with pytest.raises(FMICallException) as info:
+            fmu.fmu.deSerializeFMUstate(b"not a state" * 10)
+        assert info.value.status == FMI_ERROR
+        assert any("not a state" in m or "bytes" in m for _, m in fmu.log)
+    finally:
+        fmu.close()
+
+
+@pytest.mark.parametrize("name", NATIVE_NAMES)
+def test_non_finite_input_is_an_error_and_the_instance_goes_on(native_fmu_paths, name):
+    inputs, names, params = CASES[name]
+    fmu = FmuRunner(native_fmu_paths[name], name).initialize(**params)
+    try:
+        real_input = next(v for v in fmu.md.modelVariables
+                          if v.causality == "input" and v.type == "Real")
+        before = fmu.get(real_input.name)
+        with pytest.raises(FMICallException) as info:
+            fmu.set(**{real_input.name: float("nan")})
+        assert info.value.status == FMI_ERROR  # not fmi2Fatal
+        assert any(real_input.name in m and "not finite" in m for _, m in fmu.log)
+        assert fmu.get(real_input.name) == before  # value not set
+        _run(fmu, inputs, names, 0, 3)  # and the instance still works
+    finally:
+        fmu.close()
+
+
+def test_out_of_range_parameter_names_the_variable(native_fmu_paths):
+    fmu = FmuRunner(native_fmu_paths["plant"], "plant")
+    try:
+        fmu.fmu.setupExperiment(startTime=0.0)
+        fmu.fmu.enterInitializationMode()
+        with pytest.raises(FMICallException) as info:
+            fmu.set(v0_mps=-1.0)
+        assert info.value.status == FMI_ERROR
+        assert any("v0_mps" in m and "outside" in m for _, m in fmu.log)
+        fmu.set(tau_s=0.0)  # within [0, inf) but tau_s > 0 is required: exit init says so
+        with pytest.raises(FMICallException):
+            fmu.fmu.exitInitializationMode()
+        assert any("tau_s" in m for _, m in fmu.log)
+    finally:
+        fmu.close(terminate=False)
+
+
+@pytest.mark.parametrize("name", NATIVE_NAMES)
+def test_tiny_last_step_is_accepted(native_fmu_paths, name):
+    """OMSimulator ends --stopTime=10 with a 3.7e-14 s step (whatever the FMU declares)."""
+    inputs, names, params = CASES[name]
+    fmu = FmuRunner(native_fmu_paths[name], name).initialize(**params)
+    try:
+        _run(fmu, inputs, names, 0, 5)
+        fmu.step(3.7e-14)
+        fmu.get(*names)
+    finally:
+        fmu.close()
+
+
+def test_wrong_guid_is_refused_with_a_message(native_fmu_paths, tmp_path):
+    from fmpy.fmi2 import FMU2Slave
+    from fmu_test_support import make_callbacks
+
+    md = read_model_description(str(native_fmu_paths["plant"]))
+    log: list = []
+    fmu = FMU2Slave(guid="{00000000-0000-0000-0000-000000000000}",
+                    unzipDirectory=fmpy.extract(str(native_fmu_paths["plant"]), tmp_path / "u"),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bad")
+    with pytest.raises(Exception, match="instantiate"):  # noqa: B017 - fmpy's own type
+        fmu.instantiate(callbacks=make_callbacks(log))
+    assert any("GUID" in m for _, m in log)
