@@ -33,7 +33,7 @@ from xml.etree import ElementTree as ET
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_NATIVE_OUT_DIR = HERE.parent.parent / "build" / "fmus-native"
-NATIVE_NAMES = ("plant",)
+NATIVE_NAMES = ("plant", "predictor")
 COMMON_SOURCES = ("mil_fmi2.c", "mil_fmi2.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared", "-fvisibility=default",

@@ -199,3 +199,28 @@ def test_wrong_guid_is_refused_with_a_message(native_fmu_paths, tmp_path):
     with pytest.raises(Exception, match="instantiate"):  # noqa: B017 - fmpy's own type
         fmu.instantiate(callbacks=make_callbacks(log))
     assert any("GUID" in m for _, m in log)
+
+
+def test_native_predictor_in_a_clean_c_host(host, native_fmu_paths, predictor_resources,
+                                            tmp_path):
+    from fmus.predictor.predictor_core import LstmPredictor
+
+    raw = {"x_sv_m": 0.0, "v_sv_mps": 30.0, "a_sv_mps2": 0.0, "x_pv_m": 20.0,
+           "v_pv_mps": 27.0, "d_m": 15.0}
+    proc, rows = run_in_c_host(host, native_fmu_paths["predictor"], tmp_path, 5,
+                               [f"in:{k}={v}" for k, v in raw.items()]
+                               + ["out:a_pred_next", "out:a_pred_30"])
+    assert proc.returncode == 0, proc.stderr  # no abort at exit either
+    core = LstmPredictor.load(predictor_resources)
+    np.testing.assert_allclose(rows, [core.step(raw)[[0, -1]] for _ in range(5)], atol=1e-5)
+
+
+def test_native_predictor_refuses_another_step_size(native_fmu_paths):
+    fmu = FmuRunner(native_fmu_paths["predictor"], "pred").initialize()
+    try:
+        with pytest.raises(FMICallException) as info:
+            fmu.step(0.1)
+        assert info.value.status == FMI_ERROR
+        assert any("sample time" in m for _, m in fmu.log)
+    finally:
+        fmu.close(terminate=False)

@@ -5,9 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from fmu_test_support import FmuRunner
-from test_fmu_parity import PLANT_OUTPUTS, _scenario
+from test_fmu_parity import PLANT_OUTPUTS, _predictor_parity, _scenario
 
+from fmus.native.build import build_native_all
 from fmus.plant.plant_core import Plant, PlantParams, bumper_distance_m
+from fmus.predictor.predictor_core import write_random_resources
 
 DT = 0.04
 
@@ -62,3 +64,27 @@ def test_native_plant_equals_core_braking_to_standstill(native_fmu_paths, dt):
     core = Plant(PlantParams(grade_rad=0.05, rolling_coeff=0.012), v0_mps=8.0)
     _plant_case(native_fmu_paths, params, core, sc, n, dt)
     assert core.v_mps > 0.0  # it stopped and started again (covered both branches)
+
+
+def test_native_predictor_equals_core(native_fmu_paths, predictor_resources):
+    _predictor_parity(native_fmu_paths["predictor"], predictor_resources)
+
+
+@pytest.mark.parametrize("shape", [
+    {"hidden": 32, "head_units": 16, "horizon_s": [0.04, 0.25, 0.5, 1.0, 2.0, 2.5]},
+    {"hidden": 24, "head_units": 0, "lstm_layers": 2, "fc_units": 40},
+])
+def test_native_predictor_other_shapes(tmp_path, shape):
+    """Horizons off the MPC grid (interpolated, held beyond 2.5 s); two layers, no mid head."""
+    res = write_random_resources(tmp_path / "res", seed=5, **shape)
+    [result] = build_native_all(tmp_path / "out", predictor_resources=res, names=["predictor"])
+    _predictor_parity(result.path, res, n=20)
+
+
+def test_native_predictor_with_the_shipped_weights(tmp_path):
+    from fmus.build import DEFAULT_PREDICTOR_RESOURCES
+
+    if not (DEFAULT_PREDICTOR_RESOURCES / "weights.npz").is_file():
+        pytest.skip("no shipped predictor weights yet (mil train exports them)")
+    [result] = build_native_all(tmp_path / "out", names=["predictor"])
+    _predictor_parity(result.path, DEFAULT_PREDICTOR_RESOURCES, n=60)

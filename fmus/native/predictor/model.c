@@ -1,0 +1,192 @@
+/* Native predictor model: the C twin of LstmPredictor.step (fmus/predictor/predictor_core.py)
+ * and of the wrapper's grid mapping (fmus/predictor/predictor_fmu.py). The weights are the
+ * arrays the Python core computes with (fmus/native/predictor/generate.py), the LSTM matrix
+ * product is float32 like the core's, everything else float64. */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "mil_fmi2.h"
+
+#define V(name) (inst->d.v[VR_##name])
+#define V_FLOOR_MPS 0.1 /* keeps thw finite at standstill (docs/contracts.md) */
+#define D_FLOOR_M 0.1   /* keeps 1/ttc finite at contact */
+#define TINY_STEP_S 1e-6 /* a step this short (a master's rounding) is accepted, no frame */
+
+static const int OUTPUT_VR[N_PRED] = {
+#define X(k) VR_a_pred_##k
+    X(1), X(2), X(3), X(4), X(5), X(6), X(7), X(8), X(9), X(10),
+    X(11), X(12), X(13), X(14), X(15), X(16), X(17), X(18), X(19), X(20),
+    X(21), X(22), X(23), X(24), X(25), X(26), X(27), X(28), X(29), X(30)
+#undef X
+};
+
+fmi2Status model_instantiate(Instance *inst) {
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s", inst->resources_dir, WEIGHTS_FILE);
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return mil_fail(inst, fmi2Error, "predictor weights missing: %s (the FMU's "
+                        "resources/%s)", path, WEIGHTS_FILE);
+    uint64_t head[2] = {0, 0};
+    size_t got = fread(head, sizeof head[0], 2, f);
+    if (got != 2 || head[0] != WEIGHTS_MAGIC || head[1] != WEIGHTS_BYTES) {
+        fclose(f);
+        return mil_fail(inst, fmi2Error, "%s: not the weights this binary was built for "
+                        "(rebuild with mil build --native)", path);
+    }
+    ModelConst *k = calloc(1, sizeof *k);
+    char *blob = k ? malloc(WEIGHTS_BYTES) : NULL;
+    if (!blob || fread(blob, 1, WEIGHTS_BYTES, f) != WEIGHTS_BYTES) {
+        fclose(f);
+        free(blob);
+        free(k);
+        return mil_fail(inst, fmi2Error, "%s: truncated or out of memory", path);
+    }
+    fclose(f);
+    k->blob = blob;
+    char *p = blob;
+#define TAKE(ptr, type, count) (ptr = (type *)p, p += sizeof(type) * (size_t)(count))
+    TAKE(k->w_in, double, FC_UNITS * N_FEATURES);
+    TAKE(k->b_in, double, FC_UNITS);
+    for (int i = 0; i < LSTM_LAYERS; i++) {
+        int n_in = (i == 0 ? FC_UNITS : HIDDEN) + HIDDEN;
+        TAKE(k->w_cat_t[i], float, n_in * 4 * HIDDEN);
+        TAKE(k->b[i], double, 4 * HIDDEN);
+    }
+    int head_in = HIDDEN;
+    if (HEAD_UNITS) {
+        TAKE(k->w_mid, double, HEAD_UNITS * HIDDEN);
+        TAKE(k->b_mid, double, HEAD_UNITS);
+        head_in = HEAD_UNITS;
+    }
+    TAKE(k->w_out, double, N_OUT * head_in);
+    TAKE(k->b_out, double, N_OUT);
+#undef TAKE
+    if ((size_t)(p - blob) != WEIGHTS_BYTES) {
+        free(blob);
+        free(k);
+        return mil_fail(inst, fmi2Error, "%s: size does not match the model's dimensions",
+                        path);
+    }
+    inst->k = k;
+    return fmi2OK;
+}
+
+void model_free(Instance *inst) {
+    if (inst->k) free(inst->k->blob);
+    free(inst->k);
+    inst->k = NULL;
+}
+
+fmi2Status model_exit_initialization(Instance *inst) {
+    memset(&inst->d.s, 0, sizeof inst->d.s); /* zero state: how the LSTM was trained */
+    return fmi2OK;
+}
+
+fmi2Status model_update_outputs(Instance *inst) {
+    (void)inst; /* every output is computed in doStep (no direct feedthrough) */
+    return fmi2OK;
+}
+
+/* y[r] = sum_j w_t[j][r] x[j] in float32, one input column at a time (vectorises over r);
+ * compiled for AVX2 and plain x86-64, chosen at load time where the compiler can. */
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void matvec_t(const float *w_t, const float *x, int n_in, int n_out, float *y) {
+    for (int r = 0; r < n_out; r++) y[r] = 0.0f;
+    for (int j = 0; j < n_in; j++) {
+        const float xj = x[j], *col = w_t + (size_t)j * n_out;
+        for (int r = 0; r < n_out; r++) y[r] += col[r] * xj;
+    }
+}
+
+static double feature(int code, const double raw[6]) {
+    double x_sv = raw[0], v_sv = raw[1], a_sv = raw[2], x_pv = raw[3], v_pv = raw[4],
+           d = raw[5];
+    switch (code) {
+    case FEAT_X_SV_M: return x_sv;
+    case FEAT_X_PV_M: return x_pv;
+    case FEAT_V_SV_MPS: return v_sv;
+    case FEAT_V_PV_MPS: return v_pv;
+    case FEAT_D_M: return d;
+    case FEAT_V_REL_MPS: return v_pv - v_sv;
+    case FEAT_A_SV_MPS2: return a_sv;
+    case FEAT_THW_S: return d / fmax(v_sv, V_FLOOR_MPS);
+    default: return fmax(v_sv - v_pv, 0.0) / fmax(d, D_FLOOR_M); /* FEAT_TTC_INV_1PS */
+    }
+}
+
+static void lstm_step(const ModelConst *k, ModelState *s, const double raw[6],
+                      double pred[N_OUT]) {
+    double x[N_FEATURES], z[FC_UNITS > HIDDEN ? FC_UNITS : HIDDEN];
+    for (int f = 0; f < N_FEATURES; f++)
+        x[f] = (feature(FEATURES[f], raw) - NORM_MEAN[f]) / NORM_STD[f];
+    for (int r = 0; r < FC_UNITS; r++) {
+        double acc = 0.0;
+        for (int f = 0; f < N_FEATURES; f++) acc += k->w_in[r * N_FEATURES + f] * x[f];
+        z[r] = fmax(acc + k->b_in[r], 0.0);
+    }
+    int n_z = FC_UNITS;
+    for (int i = 0; i < LSTM_LAYERS; i++) {
+        float buf[(FC_UNITS > HIDDEN ? FC_UNITS : HIDDEN) + HIDDEN], pre[4 * HIDDEN];
+        for (int j = 0; j < n_z; j++) buf[j] = (float)z[j];
+        for (int j = 0; j < HIDDEN; j++) buf[n_z + j] = (float)s->h[i][j];
+        matvec_t(k->w_cat_t[i], buf, n_z + HIDDEN, 4 * HIDDEN, pre);
+        const double *b = k->b[i];
+        /* gates i, f, g, o; i, f, o pre-scaled by 1/2: sigmoid(x) = (1 + tanh(x/2)) / 2 */
+        for (int j = 0; j < HIDDEN; j++) {
+            double ti = tanh((double)pre[j] + b[j]);
+            double tf = tanh((double)pre[HIDDEN + j] + b[HIDDEN + j]);
+            double tg = tanh((double)pre[2 * HIDDEN + j] + b[2 * HIDDEN + j]);
+            double to = tanh((double)pre[3 * HIDDEN + j] + b[3 * HIDDEN + j]);
+            double c = 0.5 * ((1.0 + tf) * s->c[i][j] + (1.0 + ti) * tg);
+            s->c[i][j] = c;
+            s->h[i][j] = z[j] = 0.5 * (1.0 + to) * tanh(c);
+        }
+        n_z = HIDDEN;
+    }
+    const double *head_in = z;
+    int n_head = HIDDEN;
+#if HEAD_UNITS
+    double mid[HEAD_UNITS];
+    for (int r = 0; r < HEAD_UNITS; r++) {
+        double acc = 0.0;
+        for (int j = 0; j < HIDDEN; j++) acc += z[j] * k->w_mid[r * HIDDEN + j];
+        mid[r] = fmax(acc + k->b_mid[r], 0.0);
+    }
+    head_in = mid;
+    n_head = HEAD_UNITS;
+#endif
+    for (int r = 0; r < N_OUT; r++) {
+        double acc = 0.0;
+        for (int j = 0; j < n_head; j++) acc += head_in[j] * k->w_out[r * n_head + j];
+        pred[r] = acc + k->b_out[r] + (RESIDUAL ? raw[2] : 0.0);
+    }
+    s->steps += 1;
+}
+
+fmi2Status model_do_step(Instance *inst, double t_s, double h_s) {
+    if (h_s <= TINY_STEP_S) {
+        mil_log(inst, fmi2OK, LOG_EVENTS, "doStep of %g s at t=%.9g s: shorter than %g s, "
+                "no LSTM frame, outputs held", h_s, t_s, TINY_STEP_S);
+        return fmi2OK;
+    }
+    if (fabs(h_s - SAMPLE_TIME_S) > 1e-6)
+        return mil_fail(inst, fmi2Error, "communication step %.17g s differs from the model's "
+                        "sample time %g s (resources/lstm): the LSTM consumes one frame per "
+                        "step", h_s, SAMPLE_TIME_S);
+    double raw[6] = {V(x_sv_m), V(v_sv_mps), V(a_sv_mps2), V(x_pv_m), V(v_pv_mps), V(d_m)};
+    double pred[N_OUT];
+    lstm_step(inst->k, &inst->d.s, raw, pred);
+    V(a_pred_next) = pred[0];
+    for (int g = 0; g < N_PRED; g++) {
+        double lo = pred[GRID_LO[g]];
+        inst->d.v[OUTPUT_VR[g]] = GRID_LO[g] == GRID_HI[g]
+                                      ? lo : lo + GRID_FRAC[g] * (pred[GRID_HI[g]] - lo);
+    }
+    return fmi2OK;
+}
