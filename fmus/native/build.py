@@ -33,11 +33,11 @@ from xml.etree import ElementTree as ET
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_NATIVE_OUT_DIR = HERE.parent.parent / "build" / "fmus-native"
-NATIVE_NAMES = ("plant", "predictor")
+NATIVE_NAMES = ("plant", "predictor", "controller")
 COMMON_SOURCES = ("mil_fmi2.c", "mil_fmi2.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
-CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared", "-fvisibility=default",
-          "-ffp-contract=off")  # no FMA contraction: the same rounding as the Python cores
+CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared", "-fvisibility=hidden",  # only the fmi2 functions are exported
+          "-Wl,-Bsymbolic", "-ffp-contract=off")  # no FMA contraction: the same rounding as the Python cores
 #: Stop time written into DefaultExperiment (the shipped cut-in scenarios last 10-20 s).
 DEFAULT_STOP_TIME_S = 20.0
 
@@ -115,8 +115,6 @@ def native_model_description(python_xml: bytes, name: str, guid: str) -> ET.Elem
         "canSerializeFMUstate": "true",
         "providesDirectionalDerivative": "false",
     })
-    ET.SubElement(ET.SubElement(cs, "SourceFiles"), "File", {"name": "mil_fmi2.c"})
-    cs.find("SourceFiles").append(ET.Element("File", {"name": "model.c"}))
     for old in root.findall("LogCategories") + root.findall("DefaultExperiment"):
         root.remove(old)
     cats = ET.Element("LogCategories")
@@ -192,10 +190,16 @@ def variables_header(root: ET.Element, guid: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def build_description(root: ET.Element) -> str:
+def add_source_files(root: ET.Element, c_files: list[str]) -> None:
+    """List the C files in <CoSimulation><SourceFiles> (FMI 2.0 source FMU)."""
+    listing = ET.SubElement(root.find("CoSimulation"), "SourceFiles")
+    for f in c_files:
+        ET.SubElement(listing, "File", {"name": f})
+
+
+def build_description(root: ET.Element, c_files: list[str]) -> str:
     ident = root.find("CoSimulation").get("modelIdentifier")
-    files = "".join(f'      <SourceFile name="{f}"/>\n'
-                    for f in ("mil_fmi2.c", "model.c"))
+    files = "".join(f'      <SourceFile name="{f}"/>\n' for f in c_files)
     return ('<?xml version="1.0" encoding="UTF-8"?>\n'
             '<fmiBuildDescription fmiVersion="2.0">\n'
             f'  <BuildConfiguration modelIdentifier="{ident}">\n'
@@ -236,7 +240,7 @@ def native_content_hash(name: str, python_fmu: Path) -> str:
     return h.hexdigest()
 
 
-def _generate(name: str, python_fmu: Path, stage: Path) -> None:
+def _generate(name: str, python_fmu: Path, stage: Path) -> None:  # noqa: D401
     """Model-specific generated code and resources (the Python cores are the source)."""
     if name == "predictor":
         from fmus.native.predictor import generate as gen
@@ -277,13 +281,16 @@ def build_native_fmu(name: str, out_dir: str | Path, force: bool = False,
         for f in FMI_HEADERS:
             shutil.copy2(_fmi_header_dir() / f, sources / f)
         _generate(name, python_fmu, stage)
+        c_files = sorted(f.name for f in sources.glob("*.c"))
+        add_source_files(root, c_files)
+        ET.indent(root, "  ")
         (sources / "model_vars.h").write_text(variables_header(root, guid))
-        (sources / "buildDescription.xml").write_text(build_description(root))
+        (sources / "buildDescription.xml").write_text(build_description(root, c_files))
         (stage / "modelDescription.xml").write_bytes(
             b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, "unicode").encode())
         binary = stage / "binaries" / "linux64" / f"{ident}.so"
         binary.parent.mkdir(parents=True)
-        compile_binary(sources, binary)
+        compile_binary(sources, c_files, binary)
         partial = out / f".{name}.{os.getpid()}.partial.fmu"
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
             for f in sorted(stage.rglob("*")):
@@ -294,10 +301,10 @@ def build_native_fmu(name: str, out_dir: str | Path, force: bool = False,
     return NativeBuildResult(name, target, True, digest)
 
 
-def compile_binary(sources: Path, binary: Path) -> None:
-    """cc the two translation units of an FMU's sources/ into one shared library."""
+def compile_binary(sources: Path, c_files: list[str], binary: Path) -> None:
+    """cc the C files of an FMU's sources/ into one shared library."""
     cmd = [find_compiler(), *CFLAGS, f"-I{sources}", "-o", str(binary),
-           str(sources / "mil_fmi2.c"), str(sources / "model.c"), "-lm"]
+           *(str(sources / f) for f in c_files), "-lm", "-lpthread"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(f"compiling {binary.name} failed:\n{' '.join(cmd)}\n{proc.stderr}")

@@ -224,3 +224,58 @@ def test_native_predictor_refuses_another_step_size(native_fmu_paths):
         assert any("sample time" in m for _, m in fmu.log)
     finally:
         fmu.close(terminate=False)
+
+
+def test_native_controller_in_a_clean_c_host(host, native_fmu_paths, tmp_path):
+    inputs = {"gap_m": 15.0, "v_rel_mps": -3.0, "v_mps": 30.0, "a_mps2": 0.0}
+    proc, rows = run_in_c_host(host, native_fmu_paths["controller"], tmp_path, 10,
+                               [f"in:{k}={v}" for k, v in inputs.items()]
+                               + ["inb:has_target=1", "out:a_cmd_mps2"])
+    assert proc.returncode == 0, proc.stderr
+    in_process = FmuRunner(native_fmu_paths["controller"], "ctl").initialize()
+    try:
+        expected = []
+        for _ in range(10):
+            in_process.set(**inputs, has_target=True)
+            in_process.step(0.04)
+            expected.append(in_process.get("a_cmd_mps2")["a_cmd_mps2"])
+    finally:
+        in_process.close()
+    np.testing.assert_array_equal(rows[:, 0], expected)  # deterministic: bit for bit
+
+
+def test_two_native_controllers_do_not_disturb_each_other(native_fmu_paths):
+    """One OSQP workspace per process: interleaved instances in different modes and
+    settings give what each gives alone."""
+    inputs, names, _ = CASES["controller"]
+    settings = [{"use_ref": True}, {"use_ref": False, "time_gap_s": 2.0, "w_jerk": 1.0}]
+    alone = []
+    for params in settings:
+        fmu = FmuRunner(native_fmu_paths["controller"], "alone").initialize(**params)
+        alone.append(_run(fmu, inputs, names, 0, 20))
+        fmu.close()
+    a, b = (FmuRunner(native_fmu_paths["controller"], f"i{i}").initialize(**p)
+            for i, p in enumerate(settings))
+    try:
+        together = [[], []]
+        for k in range(20):
+            together[0] += _run(a, inputs, names, k, k + 1)
+            together[1] += _run(b, inputs, names, k, k + 1)
+        assert together == alone
+    finally:
+        a.close()
+        b.close()
+
+
+def test_native_controller_other_horizon_is_a_clear_error(native_fmu_paths):
+    fmu = FmuRunner(native_fmu_paths["controller"], "ctl")
+    try:
+        fmu.fmu.setupExperiment(startTime=0.0)
+        fmu.fmu.enterInitializationMode()
+        fmu.set(horizon_steps=20)
+        with pytest.raises(FMICallException) as info:
+            fmu.fmu.exitInitializationMode()
+        assert info.value.status == FMI_ERROR
+        assert any("horizon_steps" in m for _, m in fmu.log)
+    finally:
+        fmu.close(terminate=False)

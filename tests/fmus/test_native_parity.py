@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from fmu_test_support import FmuRunner
-from test_fmu_parity import PLANT_OUTPUTS, _predictor_parity, _scenario
+from test_fmu_parity import PLANT_OUTPUTS, _controller_inputs, _predictor_parity, _scenario
 
+from fmus.controller.controller_core import MpcController, MpcParams
 from fmus.native.build import build_native_all
 from fmus.plant.plant_core import Plant, PlantParams, bumper_distance_m
 from fmus.predictor.predictor_core import write_random_resources
@@ -88,3 +89,63 @@ def test_native_predictor_with_the_shipped_weights(tmp_path):
         pytest.skip("no shipped predictor weights yet (mil train exports them)")
     [result] = build_native_all(tmp_path / "out", names=["predictor"])
     _predictor_parity(result.path, DEFAULT_PREDICTOR_RESOURCES, n=60)
+
+
+def _controller_parity(path, use_ref, n=120, params=None):
+    """Max |a_cmd native - a_cmd core| over an input sequence (a closed loop of the plant
+    core after a cut-in; both controllers see the same inputs); the solver status and the
+    sample clock (solved or held) must agree at every step."""
+    params = dict(params or {})
+    seq = _controller_inputs(n)
+    rng = np.random.default_rng(1)
+    refs = np.clip(rng.normal(-0.5, 0.8, (n, 30)), -3, 1.5)
+    fmu = FmuRunner(path, "ctl").initialize(use_ref=use_ref, **params)
+    core = MpcController(MpcParams(**params))
+    grid = core.params.ts_s * np.arange(1, 31)
+    worst = 0.0
+    try:
+        for k, row in enumerate(seq):
+            fmu.set(**row, **{f"a_ref_{i + 1}": refs[k, i] for i in range(30)})
+            fmu.step(DT)
+            ref = np.interp(grid, 0.1 * np.arange(1, 31), refs[k])  # as the Python wrapper
+            r = core.step(*row.values(), ref if use_ref else None, DT)
+            got = fmu.get("a_cmd_mps2", "solver_status", "fallback", "solve_time_s")
+            worst = max(worst, abs(got["a_cmd_mps2"] - r.a_cmd_mps2))
+            assert got["solver_status"] == r.status, k
+            assert bool(got["fallback"]) == r.fallback
+            assert (got["solve_time_s"] > 0) == r.solved
+    finally:
+        fmu.close()
+    return worst
+
+
+#: Tight OSQP tolerances: both solvers then converge to the QP's optimum, so a difference
+#: can only come from the QP itself (the C construction against the core's).
+TIGHT = {"eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 100000}
+
+
+@pytest.mark.parametrize("use_ref", [False, True])
+def test_native_controller_solves_the_same_qp(native_fmu_paths, use_ref):
+    worst = _controller_parity(native_fmu_paths["controller"], use_ref,
+                               params={"time_gap_s": 1.2, **TIGHT})
+    assert worst <= 1e-3
+
+
+def test_native_controller_same_qp_other_parameters(native_fmu_paths):
+    """Parameters that change every part of the QP (step, lag, limits, weights, clock);
+    the reference is interpolated onto the 0.08 s grid."""
+    params = {"ts_s": 0.08, "tau_s": 0.4, "a_min_mps2": -5.0, "jerk_max_mps3": 4.0,
+              "w_gap": 0.2, "w_jerk": 2.0, "safe_time_gap_s": 1.0, "sample_period_s": 0.0,
+              "v_set_mps": 28.0, **TIGHT}
+    assert _controller_parity(native_fmu_paths["controller"], True, n=80,
+                              params=params) <= 1e-3
+
+
+@pytest.mark.parametrize("use_ref", [False, True])
+def test_native_controller_default_tolerances(native_fmu_paths, use_ref):
+    """At the default eps 1e-4 both OSQPs stop early, at different points within their
+    tolerance (docs/fmus.md gives the measured difference): same statuses and sample
+    clock, commands within 0.05 m/s^2 on this sequence."""
+    worst = _controller_parity(native_fmu_paths["controller"], use_ref,
+                               params={"time_gap_s": 1.2})
+    assert worst <= 0.05
