@@ -58,6 +58,10 @@ SETTABLE_CAUSALITY = {("parameter", "fixed"): "p", ("parameter", "tunable"): "t"
                       ("input", None): "u"}
 
 
+class NativeBuildError(RuntimeError):
+    """The C compiler (or a code generator) failed; the message has its output."""
+
+
 @dataclass
 class NativeSpec:
     """What one native FMU is made of."""
@@ -84,10 +88,12 @@ def _fmi_header_dir() -> Path:
 
 
 def find_compiler() -> str:
-    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    wanted = os.environ.get("CC")
+    cc = shutil.which(wanted) if wanted else (shutil.which("cc") or shutil.which("gcc"))
     if not cc:
-        raise FileNotFoundError("no C compiler: the native FMUs need cc or gcc on PATH "
-                                "(or CC set)")
+        raise FileNotFoundError(f"no C compiler {'CC=' + wanted if wanted else 'cc or gcc'} "
+                                "found: the native FMUs are compiled at build time (install "
+                                "gcc, or set CC)")
     return cc
 
 
@@ -307,7 +313,7 @@ def compile_binary(sources: Path, c_files: list[str], binary: Path) -> None:
            *(str(sources / f) for f in c_files), "-lm", "-lpthread"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
-        raise RuntimeError(f"compiling {binary.name} failed:\n{' '.join(cmd)}\n{proc.stderr}")
+        raise NativeBuildError(f"compiling {binary.name} failed:\n{' '.join(cmd)}\n{proc.stderr}")
 
 
 def build_native_all(out_dir: str | Path | None = None, force: bool = False,

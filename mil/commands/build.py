@@ -1,4 +1,5 @@
-"""`mil build [--out DIR] [--force]`: build the plant, predictor and controller FMUs."""
+"""`mil build [--native] [--out DIR] [--force]`: build the plant, predictor and controller
+FMUs (Python ones with pythonfmu, or native C ones with --native)."""
 from __future__ import annotations
 
 HELP = "build the plant, predictor and controller FMUs (cached by content hash)"
@@ -6,7 +7,11 @@ HELP = "build the plant, predictor and controller FMUs (cached by content hash)"
 
 def add_arguments(parser) -> None:
     parser.add_argument("--out", metavar="DIR", default=None,
-                        help="output folder (default: build/fmus/ in the repository)")
+                        help="output folder (default: build/fmus/ in the repository, "
+                             "build/fmus-native/ with --native)")
+    parser.add_argument("--native", action="store_true",
+                        help="build the native (C, no Python at run time) FMUs with the "
+                             "system C compiler (docs/fmus.md)")
     parser.add_argument("--force", action="store_true",
                         help="rebuild even when the content hash is unchanged")
     parser.add_argument("--predictor-resources", metavar="DIR", default=None,
@@ -40,8 +45,17 @@ def run(args) -> int:
     if args.predictor_resources:
         check_predictor_resources(args.predictor_resources)
     try:
-        results = build_all_results(args.out, force=args.force,
-                                    predictor_resources=args.predictor_resources)
+        if args.native:
+            from fmus.native.build import NativeBuildError, build_native_all
+
+            try:
+                results = build_native_all(args.out, force=args.force,
+                                           predictor_resources=args.predictor_resources)
+            except NativeBuildError as exc:
+                raise InputError(str(exc), field="--native") from None
+        else:
+            results = build_all_results(args.out, force=args.force,
+                                        predictor_resources=args.predictor_resources)
     except FileNotFoundError as exc:
         raise InputError(str(exc)) from None
     for r in results:

@@ -20,7 +20,10 @@ def add_arguments(parser) -> None:
                         help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786")
     parser.add_argument("--fmu-dir", metavar="DIR", default=None,
                         help="where the FMUs are built and cached (default: the build/fmus "
-                             "folder of mil build)")
+                             "folder of mil build, build/fmus-native with --native)")
+    parser.add_argument("--native", action="store_true",
+                        help="build and run the native (C) FMUs (fmus/native; needs a C "
+                             "compiler): no Python in the FMUs, same variables (docs/fmus.md)")
     parser.add_argument("--fmus", metavar="DIR", default=None,
                         help="use the prebuilt FMUs DIR/<name>.fmu as they are (no build), "
                              "e.g. your own controller.fmu")
@@ -60,6 +63,7 @@ def run(args) -> int:
         fmu_paths=fmu_paths,
         keep_going=args.keep_going,
         allow_external_trajectories=True if args.allow_external_trajectories else None,
+        native=args.native,
         progress=not args.no_progress,
         command=["mil", *sys.argv[1:]] if sys.argv and "mil" in sys.argv[0] else ["mil", "run"],
     )

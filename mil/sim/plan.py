@@ -94,8 +94,11 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
             out_dir: str | Path | None = None, fmu_dir: str | Path | None = None,
             fmu_paths: Mapping[str, str | Path] | None = None, keep_going: bool = False,
             command: list[str] | None = None,
-            allow_external_trajectories: bool | None = None) -> Plan:
+            allow_external_trajectories: bool | None = None, native: bool = False) -> Plan:
     """Load and check every input, build the FMUs the systems need, plan the jobs.
+
+    ``native``: build and use the native (C) FMUs (``fmus/native``) instead of the
+    Python ones; ignored when ``fmu_paths`` gives prebuilt FMUs (of either kind).
 
     Nothing is written but the FMU build cache: malformed scenario or system files, unknown
     systems and scenario references a system cannot resolve raise one ValidationError
@@ -152,7 +155,7 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
         check_fmus(fmu_paths)  # before anything reads them: exit 2 naming the file
     if fmu_paths is None:
         fmu_paths = _build_fmus(fmu_dir, {f.fmu for s in parsed.values()
-                                          for f in s.fmus.values()})
+                                          for f in s.fmus.values()}, native)
     fmu_paths = {k: Path(v) for k, v in fmu_paths.items()}
     interfaces = _read_interfaces(fmu_paths)
     loaded = {}
@@ -233,12 +236,23 @@ def _predictor_meta(path: Path) -> dict:
     return {k: meta[k] for k in keep if k in meta}
 
 
-def _build_fmus(out_dir: str | Path | None, names: set[str]) -> dict[str, Path]:
+def _build_fmus(out_dir: str | Path | None, names: set[str],
+                native: bool = False) -> dict[str, Path]:
     """Build (or reuse, cached by content hash) just the FMUs the systems use."""
     from fmus import build
 
     known = [n for n in build.FMU_NAMES if n in names]
-    results = build.build_all_results(None if out_dir is None else Path(out_dir), names=known)
+    out = None if out_dir is None else Path(out_dir)
+    if native:
+        from fmus.native.build import NativeBuildError, build_native_all
+        from mil.errors import InputError
+
+        try:
+            return {r.name: r.path for r in build_native_all(out, names=known)}
+        except NativeBuildError as exc:
+            raise InputError(f"building the native FMUs failed: {exc}",
+                             field="--native") from None
+    results = build.build_all_results(out, names=known)
     return {r.name: r.path for r in results}
 
 
@@ -289,11 +303,13 @@ def verify(patterns: list[str], *, systems: list[str] | None = None,
            fmu_paths: Mapping[str, str | Path] | None = None, keep_going: bool = False,
            progress: bool = True, command: list[str] | None = None,
            report_interval_s: float = 2.0,
-           allow_external_trajectories: bool | None = None) -> RunSummary:
+           allow_external_trajectories: bool | None = None,
+           native: bool = False) -> RunSummary:
     """Everything `mil run` does: :func:`prepare` (load, check, build), then :func:`execute`
     (simulate, judge, report). Arguments map 1:1 to the command's options."""
     plan = prepare(patterns, systems=systems, out_dir=out_dir, fmu_dir=fmu_dir,
                    fmu_paths=fmu_paths, keep_going=keep_going, command=command,
-                   allow_external_trajectories=allow_external_trajectories)
+                   allow_external_trajectories=allow_external_trajectories,
+                   native=native)
     return execute(plan, workers=workers, scheduler=scheduler, progress=progress,
                    report_interval_s=report_interval_s)

@@ -5,6 +5,7 @@ native FMU computes with exactly the arrays the Python core computes with (the g
 pre-scaling and the de-normalised head included)."""
 from __future__ import annotations
 
+import json
 import tempfile
 import zipfile
 from pathlib import Path
@@ -101,4 +102,6 @@ def generate(python_fmu: Path, stage: Path) -> None:
     folder = stage / "resources" / "lstm"
     folder.mkdir(parents=True, exist_ok=True)
     (folder / WEIGHTS_FILE).write_bytes(header + blob)
+    # provenance (what `mil run` reports about the predictor), as in the Python FMU
+    (folder / predictor_core.META_FILE).write_text(json.dumps(core.meta, indent=2) + "\n")
     (stage / "sources" / "lstm_dims.h").write_text(dims_header(core, len(blob)))
