@@ -9,6 +9,7 @@ tested against the core (tests/fmus/test_native_parity.py).
 """
 from __future__ import annotations
 
+import re
 import shutil
 import tempfile
 import zipfile
@@ -109,6 +110,7 @@ def osqp_sources(s: dict, out: Path) -> list[str]:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "osqp"
         solver.codegen(str(folder), parameters="matrices", prefix=PREFIX, force_rewrite=True)
+        _add_snapshot(folder / f"{PREFIX}workspace.c")
         files = [folder / f"{PREFIX}workspace.c", folder / f"{PREFIX}workspace.h",
                  folder / "osqp_configure.h",
                  *sorted((folder / "src").glob("*.c")),
@@ -124,6 +126,30 @@ def osqp_sources(s: dict, out: Path) -> list[str]:
     for lic in license_text.glob("**/LICENSE*"):
         shutil.copy2(lic, out / "OSQP_LICENSE")
     return names
+
+
+_GLOBAL = re.compile(rf"^[A-Za-z_]\w*\s+({PREFIX}\w+)\s*(\[[^\]]*\])?\s*(=|;)")
+
+
+def _add_snapshot(workspace_c: Path) -> None:
+    """Append mpc_workspace_save()/mpc_workspace_restore(): a byte copy of every global of
+    the generated workspace. The controller restores the pristine workspace before loading
+    a configuration, so what OSQP computes never depends on what it solved before (OSQP's
+    data scaling starts from the data in place, and rounding would carry over)."""
+    text = workspace_c.read_text()
+    names = [m.group(1) for line in text.splitlines() if (m := _GLOBAL.match(line))]
+    if len(names) < 10 or f"{PREFIX}solver" not in names:
+        raise ValueError(f"{workspace_c.name}: unexpected layout of OSQP's generated code")
+    body = ["", "/* appended by fmus/native/controller/generate.py */",
+            "#include <string.h>",
+            "static unsigned char mil_pristine[" + " + ".join(f"sizeof {n}" for n in names)
+            + "];", "void mpc_workspace_save(void) {", "    unsigned char *p = mil_pristine;"]
+    body += [f"    memcpy(p, &{n}, sizeof {n}); p += sizeof {n};" for n in names]
+    body += ["}", "void mpc_workspace_restore(void) {",
+             "    const unsigned char *p = mil_pristine;"]
+    body += [f"    memcpy(&{n}, p, sizeof {n}); p += sizeof {n};" for n in names]
+    body += ["}", ""]
+    workspace_c.write_text(text + "\n".join(body))
 
 
 def generate(python_fmu: Path, stage: Path) -> list[str]:

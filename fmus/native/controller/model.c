@@ -50,6 +50,9 @@ static pthread_mutex_t solver_lock = PTHREAD_MUTEX_INITIALIZER;
 static SolverConfig loaded;
 static int loaded_valid;
 static double loaded_px[P_NNZ], loaded_ax[A_NNZ]; /* values of P (upper) and [A; I] */
+static int pristine_saved;
+void mpc_workspace_save(void);    /* appended to mpc_workspace.c by generate.py */
+void mpc_workspace_restore(void);
 
 static SolverConfig config_of(const Params *p, int has_target, int use_ref, double rho) {
     SolverConfig c;
@@ -210,8 +213,9 @@ static void osqp_bounds(const double *lba, const double *uba, const double *lbx,
         l[NCON + i] = fmax(lbx[i], -BIG), u[NCON + i] = fmin(ubx[i], BIG);
 }
 
-/* Load a configuration into the process's OSQP workspace: always the same sequence from
- * the same values, so the workspace (scaling, factorisation) depends on nothing else. */
+/* Load a configuration into the process's OSQP workspace: the workspace as generated, then
+ * always the same sequence from the same values, so the workspace (scaling, factorisation)
+ * depends on nothing else. */
 static fmi2Status load_config(Instance *inst, const SolverConfig *cfg, const ModelState *s) {
     const Params *p = (const Params *)cfg->values;
     static double q[NZ], l[NROWS], u[NROWS], lba[NCON], uba[NCON], lbx[NZ], ubx[NZ];
@@ -220,6 +224,11 @@ static fmi2Status load_config(Instance *inst, const SolverConfig *cfg, const Mod
     linear_cost(p, cfg->has_target, q);
     base_bounds(p, cfg->has_target, lba, uba, lbx, ubx);
     osqp_bounds(lba, uba, lbx, ubx, l, u);
+    if (!pristine_saved) { /* the workspace as generated, before any solve */
+        mpc_workspace_save();
+        pristine_saved = 1;
+    }
+    mpc_workspace_restore();
     OSQPSettings settings = *mpc_solver.settings;
     settings.eps_abs = p->eps_abs;
     settings.eps_rel = p->eps_rel;
