@@ -1,0 +1,38 @@
+"""`mil export-ssp SCENARIO.yaml --system NAME --out FILE.ssp`: the closed loop of one
+scenario as an SSP 1.0 archive (native FMUs + a scenario-replay FMU), for other tools."""
+from __future__ import annotations
+
+HELP = "export a system on a scenario as an SSP 1.0 archive (native FMUs, replay FMU)"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file")
+    parser.add_argument("--system", required=True, metavar="NAME",
+                        help="shipped system (mpc, lstm, lstm_mpc, human) or a system file")
+    parser.add_argument("--out", required=True, metavar="FILE.ssp", help="archive to write")
+    parser.add_argument("--fmus", metavar="DIR", default=None,
+                        help="put the prebuilt FMUs DIR/<name>.fmu in the archive (e.g. the "
+                             "Python ones of mil build) instead of the native ones")
+    parser.add_argument("--fmu-dir", metavar="DIR", default=None,
+                        help="where the native FMUs are built and cached (default: "
+                             "build/fmus-native)")
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from mil.errors import InputError
+    from mil.export.ssp import export_ssp
+
+    fmu_paths = None
+    if args.fmus:
+        folder = Path(args.fmus)
+        fmu_paths = {p.stem: p for p in sorted(folder.glob("*.fmu"))}
+        if not fmu_paths:
+            raise InputError("no .fmu files in this folder", file=str(folder), field="--fmus")
+    if not args.out.endswith(".ssp"):
+        raise InputError(f"{args.out!r} does not end in .ssp", field="--out")
+    out = export_ssp(args.scenario, args.system, args.out, fmu_paths=fmu_paths,
+                     fmu_dir=args.fmu_dir)
+    print(f"wrote {out}")
+    return 0
