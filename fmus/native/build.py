@@ -36,7 +36,7 @@ DEFAULT_NATIVE_OUT_DIR = HERE.parent.parent / "build" / "fmus-native"
 NATIVE_NAMES = ("plant", "predictor", "controller")
 COMMON_SOURCES = ("mil_fmi2.c", "mil_fmi2.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
-CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared", "-fvisibility=hidden",  # only the fmi2 functions are exported
+CFLAGS = ("-O3", "-std=c99", "-fPIC", "-shared", "-fvisibility=hidden",  # only the fmi2 functions are exported
           "-Wl,-Bsymbolic", "-ffp-contract=off")  # no FMA contraction: the same rounding as the Python cores
 #: Stop time written into DefaultExperiment (the shipped cut-in scenarios last 10-20 s).
 DEFAULT_STOP_TIME_S = 20.0

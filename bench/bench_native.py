@@ -1,0 +1,288 @@
+"""Native (C) FMUs against the Python FMUs, side by side in one run.
+
+    python bench/bench_native.py [--repeat 5] [--steps 2000] [--sweep-variants 4]
+
+1. Per-step cost through fmpy (set inputs, doStep, get outputs, as mil's master does) of
+   each FMU, Python vs native, interleaved blocks on the same inputs; and the cost of one
+   FMI call (fmi2GetReal of one value) from C-level ctypes. Targets: predictor step
+   <= 30 us native (Python: 107 us), FMI overhead per call <= 2 us.
+2. MPC solve time (measured inside each FMU: OSQP's solve) over the closed loop of the
+   shipped scenarios (lstm_mpc), median / p99 / max. Target: median <= 0.2 ms, p99 <= 1 ms.
+3. Closed-loop real-time factor per shipped system: Python FMUs and native FMUs through
+   mil's master (fmpy), and the native FMUs in libcosim (C++ master, the SSP export of the
+   same system and scenario). Target: lstm_mpc native >= 500x real time on one core.
+4. Sweep: scenarios x controller time-gap variants (mpc), 2 workers, Python vs native FMUs,
+   wall time (worker start-up included). ``--sweep-variants 34`` gives 1,020 runs with the
+   30 shipped scenarios.
+"""
+from __future__ import annotations
+
+import argparse
+import ctypes
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from bench_fmus import FmpyFmu, _timed_blocks  # noqa: E402
+
+SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
+
+
+def build(out: Path) -> tuple[dict[str, Path], dict[str, Path]]:
+    from fmus.build import DEFAULT_PREDICTOR_RESOURCES, build_all
+    from fmus.native.build import build_native_all
+    from fmus.predictor.predictor_core import write_random_resources
+
+    resources = DEFAULT_PREDICTOR_RESOURCES if (DEFAULT_PREDICTOR_RESOURCES / "weights.npz"
+                                                ).is_file() \
+        else write_random_resources(out / "untrained", seed=3)
+    python = build_all(out / "python", predictor_resources=resources)
+    native = {r.name: r.path for r in build_native_all(out / "native",
+                                                       predictor_resources=resources)}
+    return python, native
+
+
+# -- 1. per-step cost ---------------------------------------------------------------------
+def _driver(path: Path, name: str):
+    fmu = FmpyFmu(path, name)
+    inputs = [v.name for v in fmu.md.modelVariables if v.causality == "input"]
+    outputs = [v.name for v in fmu.md.modelVariables if v.causality == "output"]
+    ports = [fmu.port(inputs, "Real"), fmu.port(inputs, "Boolean"),
+             fmu.port(outputs, "Real"), fmu.port(outputs, "Boolean"),
+             fmu.port(outputs, "Integer")]
+    return fmu, inputs, ports
+
+
+def _inputs(name: str, k: int) -> dict[str, float]:
+    t = (k % 250) * 0.04
+    if name == "plant":
+        return {"a_cmd_mps2": -np.sin(0.5 * t), "leader_x_m": 80 + 24 * t,
+                "leader_v_mps": 24.0, "leader_length_m": 4.4, "pv_x_m": 30 + 25 * t,
+                "pv_v_mps": 25.0, "pv_length_m": 4.1, "leader_in_lane": 1.0,
+                "pv_in_lane": float(t > 2.0)}
+    if name == "predictor":
+        return {"x_sv_m": 30 * t, "v_sv_mps": 30.0, "a_sv_mps2": -0.3, "x_pv_m": 15 + 27 * t,
+                "v_pv_mps": 27.0, "d_m": max(15.0 - 3.0 * t, 2.0)}
+    return {"gap_m": max(15.0 - 2.0 * t, 3.0), "v_rel_mps": -2.0 + 0.2 * t, "v_mps": 30.0,
+            "a_mps2": -0.5, "has_target": 1.0,
+            **{f"a_ref_{i}": -0.5 for i in range(1, 31)}}
+
+
+def step_costs(python: dict, native: dict, steps: int) -> None:
+    print(f"\n1. per-step cost through fmpy (set inputs, doStep, get outputs), median of "
+          f"{steps} steps, interleaved")
+    print(f"{'FMU':11} {'Python us':>10} {'native us':>10} {'Python/native':>14}")
+    for name in ("plant", "predictor", "controller"):
+        drivers = [_driver(python[name], name), _driver(native[name], name)]
+
+        def stepper(d, name=name):
+            fmu, inputs, (r_in, b_in, r_out, b_out, i_out) = d
+            reals = [n for n in inputs if fmu.vars[n].type == "Real"]
+            bools = [n for n in inputs if fmu.vars[n].type == "Boolean"]
+
+            def step(step_index):
+                values = _inputs(name, step_index)
+                r_in[1][:] = [values[n] for n in reals]
+                if bools:
+                    b_in[1][:] = [int(values[n]) for n in bools]
+                fmu.exchange(r_in, b_in, r_out, b_out, i_out)
+            return step
+
+        t = _timed_blocks(steps, stepper(drivers[0]), stepper(drivers[1]))
+        py, nat = (float(np.median(t[k]) * 1e6) for k in ("fmu", "core"))
+        print(f"{name:11} {py:10.1f} {nat:10.1f} {py / nat:13.1f}x")
+        for d in drivers:
+            d[0].close()
+    # one FMI call: fmi2GetReal of one value, straight through ctypes
+    print(f"\n{'one fmi2GetReal call':24} {'Python us':>10} {'native us':>10}")
+    costs = []
+    for path in (python["plant"], native["plant"]):
+        fmu = FmpyFmu(path, "plant")
+        vr, buf = (ctypes.c_uint * 1)(fmu.vars["x_m"].valueReference), (ctypes.c_double * 1)()
+        get, comp = fmu.fmu.fmi2GetReal, fmu.fmu.component
+        n, t0 = 20000, time.perf_counter()
+        for _ in range(n):
+            get(comp, vr, 1, buf)
+        costs.append((time.perf_counter() - t0) / n * 1e6)
+        fmu.close()
+    print(f"{'plant x_m':24} {costs[0]:10.2f} {costs[1]:10.2f}   (from Python through ctypes)")
+    c_call_costs(native)
+
+
+def c_call_costs(native: dict) -> None:
+    """FMI calls timed from C (bench/c/fmi_call_cost.c), no Python in the process."""
+    import shutil
+    import subprocess
+    import zipfile
+
+    from fmpy import read_model_description
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        print("(no C compiler: FMI calls from C not measured)")
+        return
+    import fmpy
+
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = Path(tmp) / "cost"
+        subprocess.run([cc, "-O2", "-o", str(exe), str(ROOT / "bench" / "c" / "fmi_call_cost.c"),
+                        f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-ldl"], check=True)
+        print(f"\n{'native, called from C':24} {'set ns':>8} {'get ns':>8} {'doStep ns':>10}  (CPU time)")
+        for name, vin, vout in (("plant", "a_cmd_mps2", "x_m"),
+                                ("predictor", "v_sv_mps", "a_pred_10"),
+                                ("controller", "gap_m", "a_cmd_mps2")):
+            md = read_model_description(str(native[name]))
+            vr = {v.name: v.valueReference for v in md.modelVariables}
+            folder = Path(tmp) / name
+            zipfile.ZipFile(native[name]).extractall(folder)
+            n = 1_000_000 if name != "controller" else 20_000
+            out = subprocess.run([str(exe), str(folder), md.coSimulation.modelIdentifier,
+                                  md.guid, str(vr[vin]), str(vr[vout]), str(n)], env={},
+                                 capture_output=True, text=True, check=True).stdout.split()
+            print(f"{name:24} {float(out[0]):8.0f} {float(out[1]):8.0f} {float(out[2]):10.0f}")
+
+
+# -- 2. MPC solve times, 3. closed loop ----------------------------------------------------
+def _closed_loops(system_name: str, fmus: dict, scenarios: list[Path]):
+    from mil.scenario import load_scenario
+    from mil.sim.master import CoSimulation
+    from mil.sim.system import load_system, system_path
+    from mil.sim.wiring import FmuInterface
+
+    system = load_system(system_path(system_name),
+                         {n: FmuInterface.read(n, p) for n, p in fmus.items()})
+    cosim = CoSimulation(system, fmus)
+    return [cosim.bind(load_scenario(p)) for p in scenarios]
+
+
+def solve_times(python: dict, native: dict, scenarios: list[Path]) -> None:
+    print(f"\n2. MPC solve time in closed loop (lstm_mpc, {len(scenarios)} scenarios), "
+          "measured inside each FMU")
+    print(f"{'FMUs':8} {'solves':>7} {'median ms':>10} {'p99 ms':>8} {'max ms':>8}")
+    for label, fmus in (("Python", python), ("native", native)):
+        samples = []
+        for binding in _closed_loops("lstm_mpc", fmus, scenarios):
+            r = binding.simulate()
+            s = r.outputs["controller.solve_time_s"]
+            samples += list(s[s > 0])
+        ms = np.array(samples) * 1e3
+        print(f"{label:8} {len(ms):7d} {np.median(ms):10.3f} {np.percentile(ms, 99):8.3f} "
+              f"{ms.max():8.3f}")
+
+
+def _libcosim_rtf(system_name: str, native: dict, scenario: Path, repeat: int) -> float:
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    from mil.export.ssp import export_ssp
+    from mil.scenario import load_scenario
+
+    log_output_level(CosimLogLevel.ERROR)
+    sc = load_scenario(scenario)
+    with tempfile.TemporaryDirectory() as tmp:
+        ssp = export_ssp(scenario, system_name, Path(tmp) / "x.ssp", fmu_paths=native)
+        steps = int(round(sc.duration_s / sc.step_size_s))
+        walls = []
+        for _ in range(repeat):
+            ex = CosimExecution.from_ssp_file(str(ssp))
+            t0 = time.perf_counter()
+            ex.step(steps)
+            walls.append(time.perf_counter() - t0)
+    return steps * sc.step_size_s / statistics.median(walls)
+
+
+def closed_loop(python: dict, native: dict, scenario: Path, repeat: int) -> None:
+    from mil.sim.system import SHIPPED_SYSTEMS
+
+    print(f"\n3. closed loop, one scenario ({scenario.stem}), median of {repeat}, real-time "
+          "factor (simulated s / wall s)")
+    print(f"{'system':10} {'Python fmpy':>12} {'native fmpy':>12} {'ratio':>7} "
+          f"{'native libcosim':>16}")
+    for name in SHIPPED_SYSTEMS:
+        [bp], [bn] = (_closed_loops(name, f, [scenario]) for f in (python, native))
+        bp.simulate(), bn.simulate()  # warm-up
+        tp, tn = [], []
+        for _ in range(repeat):
+            for b, times in ((bp, tp), (bn, tn)):
+                t0 = time.perf_counter()
+                r = b.simulate()
+                times.append(time.perf_counter() - t0)
+                if r.status != "ok":
+                    raise SystemExit(f"{name}: {r.message}")
+        sim_s = bp.n_steps * bp.h
+        rp, rn = sim_s / statistics.median(tp), sim_s / statistics.median(tn)
+        try:
+            rl = f"{_libcosim_rtf(name, native, scenario, repeat):15.0f}x"
+        except ImportError:
+            rl = f"{'(no libcosimpy)':>16}"
+        print(f"{name:10} {rp:11.0f}x {rn:11.0f}x {rn / rp:6.1f}x {rl}")
+
+
+# -- 4. sweep -----------------------------------------------------------------------------
+def sweep(python: dict, native: dict, scenarios: list[Path], variants: int) -> None:
+    import yaml
+
+    from mil.sim.plan import prepare
+    from mil.sim.pool import run_jobs
+    from mil.sim.system import system_path
+
+    tmp = Path(tempfile.mkdtemp(prefix="mil-bench-native-"))
+    files = []
+    for tg in np.linspace(1.0, 2.0, variants):
+        doc = yaml.safe_load(system_path("mpc").read_text())
+        doc["name"] = f"mpc_tg{tg:.3f}".replace(".", "_")
+        doc["fmus"]["controller"]["parameters"]["time_gap_s"] = float(tg)
+        f = tmp / f"{doc['name']}.yaml"
+        f.write_text(yaml.safe_dump(doc))
+        files.append(str(f))
+    print(f"\n4. sweep: {len(scenarios)} scenarios x {variants} time gaps (mpc) = "
+          f"{len(scenarios) * variants} runs on 2 workers, worker start-up included")
+    print(f"{'FMUs':8} {'wall s':>8} {'runs/s':>8}")
+    walls = {}
+    for label, fmus in (("Python", python), ("native", native)):
+        plan = prepare([str(p) for p in scenarios], systems=files, fmu_paths=fmus,
+                       out_dir=tmp / label)
+        t0 = time.perf_counter()
+        results, _ = run_jobs(plan.jobs, workers=2, progress=False)
+        walls[label] = time.perf_counter() - t0
+        bad = [r for r in results if r["status"] == "ERROR"]
+        if bad:
+            raise SystemExit(f"{label}: {bad[0]['message']}")
+        print(f"{label:8} {walls[label]:8.1f} {len(results) / walls[label]:8.2f}")
+    print(f"native speed-up: {walls['Python'] / walls['native']:.1f}x")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--sweep-variants", type=int, default=4,
+                        help="time-gap variants in the sweep (34: 1,020 runs)")
+    parser.add_argument("--skip", default="", help="parts to skip, e.g. 4 or 2,4")
+    args = parser.parse_args()
+    if not SCENARIOS:
+        raise SystemExit("no shipped scenarios (scenarios/*.yaml)")
+    skip = set(args.skip.split(","))
+    with tempfile.TemporaryDirectory(prefix="mil-bench-") as tmp:
+        python, native = build(Path(tmp))
+        print(f"machine load average: {__import__('os').getloadavg()[0]:.1f}")
+        if "1" not in skip:
+            step_costs(python, native, args.steps)
+        if "2" not in skip:
+            solve_times(python, native, SCENARIOS)
+        if "3" not in skip:
+            closed_loop(python, native, SCENARIOS[0], args.repeat)
+        if "4" not in skip:
+            sweep(python, native, SCENARIOS, args.sweep_variants)
+
+
+if __name__ == "__main__":
+    main()
