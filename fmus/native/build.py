@@ -26,7 +26,6 @@ import subprocess
 import tempfile
 import uuid
 import zipfile
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -36,8 +35,11 @@ DEFAULT_NATIVE_OUT_DIR = HERE.parent.parent / "build" / "fmus-native"
 NATIVE_NAMES = ("plant", "predictor", "controller")
 COMMON_SOURCES = ("mil_fmi2.c", "mil_fmi2.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
-CFLAGS = ("-O3", "-std=c99", "-fPIC", "-shared", "-fvisibility=hidden",  # only the fmi2 functions are exported
-          "-Wl,-Bsymbolic", "-ffp-contract=off")  # no FMA contraction: the same rounding as the Python cores
+#: -fvisibility=hidden: only the fmi2* functions are exported (two builds, or OSQP elsewhere
+#: in the process, cannot clash); -ffp-contract=off: no FMA contraction, the same rounding
+#: as the Python cores (the plant is bit for bit).
+CFLAGS = ("-O3", "-std=c99", "-fPIC", "-shared", "-fvisibility=hidden", "-Wl,-Bsymbolic",
+          "-ffp-contract=off")
 #: Stop time written into DefaultExperiment (the shipped cut-in scenarios last 10-20 s).
 DEFAULT_STOP_TIME_S = 20.0
 
@@ -60,17 +62,6 @@ SETTABLE_CAUSALITY = {("parameter", "fixed"): "p", ("parameter", "tunable"): "t"
 
 class NativeBuildError(RuntimeError):
     """The C compiler (or a code generator) failed; the message has its output."""
-
-
-@dataclass
-class NativeSpec:
-    """What one native FMU is made of."""
-
-    name: str
-    model_dir: Path  # fmus/native/<name>/: model.c, model.h
-    #: (python FMU path, stage dir) -> extra generated sources/resources; returns hash input
-    generate: Callable[[Path, Path], None] | None = None
-    extra_sources: tuple[Path, ...] = ()
 
 
 @dataclass
@@ -246,7 +237,7 @@ def native_content_hash(name: str, python_fmu: Path) -> str:
     return h.hexdigest()
 
 
-def _generate(name: str, python_fmu: Path, stage: Path) -> None:  # noqa: D401
+def _generate(name: str, python_fmu: Path, stage: Path) -> None:
     """Model-specific generated code and resources (the Python cores are the source)."""
     if name == "predictor":
         from fmus.native.predictor import generate as gen

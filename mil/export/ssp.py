@@ -53,9 +53,9 @@ def export_ssp(scenario_path: str | Path, system: str | Path, out: str | Path, *
     doc_only = load_system(system_path(system))
     names = sorted({spec.fmu for spec in doc_only.fmus.values()})
     if fmu_paths is None:
-        from mil.sim.plan import _build_fmus
+        from mil.sim.plan import build_fmus
 
-        fmu_paths = _build_fmus(fmu_dir, set(names), native=True)
+        fmu_paths = build_fmus(fmu_dir, set(names), native=True)
     fmu_paths = {k: Path(v) for k, v in fmu_paths.items()}
     interfaces = {n: FmuInterface.read(n, p) for n, p in fmu_paths.items() if n in names}
     sys_ = load_system(system_path(system), interfaces)

@@ -154,7 +154,7 @@ def prepare(patterns: list[str], *, systems: list[str] | None = None,
     if fmu_paths is not None:
         check_fmus(fmu_paths)  # before anything reads them: exit 2 naming the file
     if fmu_paths is None:
-        fmu_paths = _build_fmus(fmu_dir, {f.fmu for s in parsed.values()
+        fmu_paths = build_fmus(fmu_dir, {f.fmu for s in parsed.values()
                                           for f in s.fmus.values()}, native)
     fmu_paths = {k: Path(v) for k, v in fmu_paths.items()}
     interfaces = _read_interfaces(fmu_paths)
@@ -236,7 +236,7 @@ def _predictor_meta(path: Path) -> dict:
     return {k: meta[k] for k in keep if k in meta}
 
 
-def _build_fmus(out_dir: str | Path | None, names: set[str],
+def build_fmus(out_dir: str | Path | None, names: set[str],
                 native: bool = False) -> dict[str, Path]:
     """Build (or reuse, cached by content hash) just the FMUs the systems use."""
     from fmus import build
