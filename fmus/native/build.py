@@ -220,7 +220,7 @@ def _model_files(name: str) -> list[Path]:
 
 def native_content_hash(name: str, python_fmu: Path) -> str:
     """SHA-256 over the Python FMU's model description and resources, the C sources,
-    the generators and this file."""
+    the generators, this file and (controller) the OSQP version."""
     h = hashlib.sha256()
     with zipfile.ZipFile(python_fmu) as zf:
         for info in sorted(zf.infolist(), key=lambda i: i.filename):
@@ -234,6 +234,13 @@ def native_content_hash(name: str, python_fmu: Path) -> str:
     for f in [Path(__file__), *(HERE / "common" / s for s in COMMON_SOURCES),
               *_model_files(name)]:
         h.update(f"\0{f.name}\0".encode() + f.read_bytes())
+    if name == "controller":  # the generated solver is OSQP's code of that version
+        from importlib import metadata
+
+        try:
+            h.update(f"osqp {metadata.version('osqp')}".encode())
+        except metadata.PackageNotFoundError:
+            pass  # the build then stops with a message (_generate)
     return h.hexdigest()
 
 
@@ -242,6 +249,12 @@ def _generate(name: str, python_fmu: Path, stage: Path) -> None:
     if name == "predictor":
         from fmus.native.predictor import generate as gen
     elif name == "controller":
+        try:
+            import osqp  # noqa: F401 - its code generator writes the MPC's solver
+        except ImportError:
+            raise NativeBuildError("the native controller needs the osqp package at build "
+                                   "time (pip install 'osqp>=1,<2'): its code generator "
+                                   "writes the MPC's solver") from None
         from fmus.native.controller import generate as gen
     else:
         return
