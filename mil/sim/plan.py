@@ -244,14 +244,27 @@ def build_fmus(out_dir: str | Path | None, names: set[str],
     known = [n for n in build.FMU_NAMES if n in names]
     out = None if out_dir is None else Path(out_dir)
     if native:
-        from fmus.native.build import NativeBuildError, build_native_all
+        from fmus.native.build import (
+            DEFAULT_NATIVE_OUT_DIR,
+            NATIVE_NAMES,
+            NativeBuildError,
+            build_native_all,
+        )
         from mil.errors import InputError
 
         try:
-            return {r.name: r.path for r in build_native_all(out, names=known)}
+            paths = {r.name: r.path for r in build_native_all(
+                out, names=[n for n in known if n in NATIVE_NAMES])}
         except NativeBuildError as exc:
             raise InputError(f"building the native FMUs failed: {exc}",
                              field="--native") from None
+        # FMUs without a native build (the driver) run as their Python FMU
+        others = [n for n in known if n not in NATIVE_NAMES]
+        if others:
+            folder = (out or DEFAULT_NATIVE_OUT_DIR) / ".python"
+            paths.update({r.name: r.path for r in build.build_all_results(folder,
+                                                                          names=others)})
+        return paths
     results = build.build_all_results(out, names=known)
     return {r.name: r.path for r in results}
 
