@@ -46,14 +46,21 @@ DEFAULT_STOP_TIME_S = 20.0
 #: Inclusive ranges written as min/max and enforced by fmi2Set* (value not set, fmi2Error).
 #: Only bounds the Python cores reject outside of; strict ones (tau_s > 0) are checked at
 #: fmi2ExitInitializationMode with a message.
+def _speed_tolerance_mps() -> float:
+    from fmus.plant.plant_core import SPEED_TOLERANCE_MPS
+
+    return -float(SPEED_TOLERANCE_MPS)  # standstill noise down to this reads as 0
+
+
 RANGES: dict[str, dict[str, tuple[float | None, float | None]]] = {
-    "plant": {"v0_mps": (0.0, None), "a_min_mps2": (None, 0.0), "a_max_mps2": (0.0, None),
+    "plant": {"v0_mps": (_speed_tolerance_mps(), None), "a_min_mps2": (None, 0.0), "a_max_mps2": (0.0, None),
               "tau_s": (0.0, None), "length_m": (0.0, None), "sensor_range_m": (0.0, None),
               "rolling_coeff": (0.0, None), "drag_per_m": (0.0, None),
               "grade_rad": (-0.5, 0.5), "leader_length_m": (0.0, None),
               "pv_length_m": (0.0, None)},
-    "predictor": {"v_sv_mps": (0.0, None), "v_pv_mps": (0.0, None)},
-    "controller": {"v_mps": (0.0, None), "a_min_mps2": (None, 0.0), "a_max_mps2": (0.0, None),
+    "predictor": {"v_sv_mps": (_speed_tolerance_mps(), None),
+                  "v_pv_mps": (_speed_tolerance_mps(), None)},
+    "controller": {"v_mps": (_speed_tolerance_mps(), None), "a_min_mps2": (None, 0.0), "a_max_mps2": (0.0, None),
                    "solver_status": (0, 2)},
 }
 SETTABLE_CAUSALITY = {("parameter", "fixed"): "p", ("parameter", "tunable"): "t",

@@ -149,3 +149,33 @@ def test_native_controller_default_tolerances(native_fmu_paths, use_ref):
     worst = _controller_parity(native_fmu_paths["controller"], use_ref,
                                params={"time_gap_s": 1.2})
     assert worst <= 0.05
+
+
+def test_native_predictor_domain_and_persistence(tmp_path):
+    """in_domain / domain_weight and the blend towards persistence, as the Python FMU."""
+    import json
+
+    res = write_random_resources(tmp_path / "res", hidden=16, head_units=8, seed=2)
+    meta = json.loads((res / "meta.json").read_text())
+    n, i_v = len(meta["features"]), meta["features"].index("v_sv_mps")
+    lo, hi = [-1e9] * n, [1e9] * n
+    lo[i_v], hi[i_v] = 20.0, 40.0
+    meta["domain"] = {"min": lo, "max": hi, "margin": [2.0] * n}
+    (res / "meta.json").write_text(json.dumps(meta))
+    [result] = build_native_all(tmp_path / "out", predictor_resources=res, names=["predictor"])
+    _predictor_parity(result.path, res, n=20)  # inside and outside the envelope
+    fmu = FmuRunner(result.path, "pred_domain").initialize()
+    raw = {"x_sv_m": 0.0, "v_sv_mps": 30.0, "a_sv_mps2": -0.4, "x_pv_m": 30.0,
+           "v_pv_mps": 29.0, "d_m": 25.0}
+    try:
+        got = []
+        for v in (30.0, 19.0, 5.0):
+            fmu.set(**{**raw, "v_sv_mps": v})
+            fmu.step(DT)
+            got.append(fmu.get("in_domain", "domain_weight", "a_pred_10", "a_pred_30"))
+    finally:
+        fmu.close()
+    assert got[0]["in_domain"] and got[0]["domain_weight"] == 1.0
+    assert not got[1]["in_domain"] and abs(got[1]["domain_weight"] - 0.5) < 1e-9
+    assert got[2]["domain_weight"] == 0.0
+    assert abs(got[2]["a_pred_10"] + 0.4) < 1e-9 and abs(got[2]["a_pred_30"] + 0.4) < 1e-9

@@ -390,7 +390,7 @@ static fmi2Status mpc_step(Instance *inst, const Params *p, double dt_s, const d
         s->next_sample_s = p->sample_period *
                            (floor(s->clock_s / p->sample_period + 1e-9) + 1);
     int has_target = V(has_target) != 0.0;
-    double gap = V(gap_m), v = V(v_mps);
+    double gap = V(gap_m), v = fmax(V(v_mps), 0.0); /* standstill noise reads as 0 */
     if (has_target)
         gap = fmin(gap, p->standstill + p->time_gap * fmax(v, 0.0) + p->max_spacing_error);
     double x0[N_STATES] = {gap, V(v_rel_mps), v, V(a_mps2)};

@@ -33,16 +33,13 @@ static fmi2Status check_params(Instance *inst) {
     if (fabs(V(grade_rad)) > 0.5)
         return mil_fail(inst, fmi2Error, "invalid plant parameters: grade_rad=%g must be "
                         "within [-0.5, 0.5]", V(grade_rad));
-    if (V(v0_mps) < 0)
-        return mil_fail(inst, fmi2Error, "plant initial state v0_mps=%g must be >= 0",
-                        V(v0_mps));
     return fmi2OK;
 }
 
 static void initial_state(Instance *inst) {
     ModelState *s = &inst->d.s;
     s->x_m = V(x0_m);
-    s->v_mps = V(v0_mps);
+    s->v_mps = fmax(V(v0_mps), 0.0); /* down to -0.5 m/s: standstill noise (plant_core) */
     s->a_act_mps2 = V(a0_mps2);
     s->a_mps2 = V(a0_mps2);
     s->collided = 0;

@@ -104,9 +104,10 @@ static void matvec_t(const float *w_t, const float *x, int n_in, int n_out, floa
     }
 }
 
+/* predictor_core.compute_features: speeds clamped at 0 first (standstill noise) */
 static double feature(int code, const double raw[6]) {
-    double x_sv = raw[0], v_sv = raw[1], a_sv = raw[2], x_pv = raw[3], v_pv = raw[4],
-           d = raw[5];
+    double x_sv = raw[0], v_sv = fmax(raw[1], 0.0), a_sv = raw[2], x_pv = raw[3],
+           v_pv = fmax(raw[4], 0.0), d = raw[5], d_bounded = fmax(d, D_FLOOR_BOUNDED_M);
     switch (code) {
     case FEAT_X_SV_M: return x_sv;
     case FEAT_X_PV_M: return x_pv;
@@ -116,15 +117,29 @@ static double feature(int code, const double raw[6]) {
     case FEAT_V_REL_MPS: return v_pv - v_sv;
     case FEAT_A_SV_MPS2: return a_sv;
     case FEAT_THW_S: return d / fmax(v_sv, V_FLOOR_MPS);
-    default: return fmax(v_sv - v_pv, 0.0) / fmax(d, D_FLOOR_M); /* FEAT_TTC_INV_1PS */
+    case FEAT_TTC_INV_1PS: return fmax(v_sv - v_pv, 0.0) / fmax(d, D_FLOOR_M);
+    case FEAT_D_CLIP_M: return fmin(fmax(d, 0.0), D_CLIP_M);
+    case FEAT_THW_INV_1PS: return fmin(v_sv / d_bounded, THW_INV_MAX_1PS);
+    default: return fmin(fmax(v_sv - v_pv, 0.0) / d_bounded, TTC_INV_MAX_1PS); /* clip */
     }
 }
 
-static void lstm_step(const ModelConst *k, ModelState *s, const double raw[6],
-                      double pred[N_OUT]) {
-    double x[N_FEATURES], z[FC_UNITS > HIDDEN ? FC_UNITS : HIDDEN];
-    for (int f = 0; f < N_FEATURES; f++)
-        x[f] = (feature(FEATURES[f], raw) - NORM_MEAN[f]) / NORM_STD[f];
+/* DomainEnvelope.weight: 1 inside the training envelope, down to 0 a margin beyond it */
+static double domain_weight(const double f[N_FEATURES]) {
+    double worst = 0.0;
+    for (int i = 0; i < N_FEATURES; i++) {
+        double excess = fmax(DOMAIN_LO[i] - f[i], f[i] - DOMAIN_HI[i]) / DOMAIN_MARGIN[i];
+        worst = fmax(worst, fmax(excess, 0.0));
+    }
+    return fmin(fmax(1.0 - worst, 0.0), 1.0);
+}
+
+static double lstm_step(const ModelConst *k, ModelState *s, const double raw[6],
+                        double pred[N_OUT]) {
+    double feats[N_FEATURES], x[N_FEATURES], z[FC_UNITS > HIDDEN ? FC_UNITS : HIDDEN];
+    for (int f = 0; f < N_FEATURES; f++) feats[f] = feature(FEATURES[f], raw);
+    double w = domain_weight(feats);
+    for (int f = 0; f < N_FEATURES; f++) x[f] = (feats[f] - NORM_MEAN[f]) / NORM_STD[f];
     for (int r = 0; r < FC_UNITS; r++) {
         double acc = 0.0;
         for (int f = 0; f < N_FEATURES; f++) acc += k->w_in[r * N_FEATURES + f] * x[f];
@@ -165,8 +180,10 @@ static void lstm_step(const ModelConst *k, ModelState *s, const double raw[6],
         double acc = 0.0;
         for (int j = 0; j < n_head; j++) acc += head_in[j] * k->w_out[r * n_head + j];
         pred[r] = acc + k->b_out[r] + (RESIDUAL ? raw[2] : 0.0);
+        if (w < 1.0) pred[r] = w * pred[r] + (1.0 - w) * raw[2]; /* towards persistence */
     }
     s->steps += 1;
+    return w;
 }
 
 fmi2Status model_do_step(Instance *inst, double t_s, double h_s) {
@@ -181,7 +198,9 @@ fmi2Status model_do_step(Instance *inst, double t_s, double h_s) {
                         "step", h_s, SAMPLE_TIME_S);
     double raw[6] = {V(x_sv_m), V(v_sv_mps), V(a_sv_mps2), V(x_pv_m), V(v_pv_mps), V(d_m)};
     double pred[N_OUT];
-    lstm_step(inst->k, &inst->d.s, raw, pred);
+    double w = lstm_step(inst->k, &inst->d.s, raw, pred);
+    V(domain_weight) = w;
+    V(in_domain) = w >= 1.0;
     V(a_pred_next) = pred[0];
     for (int g = 0; g < N_PRED; g++) {
         double lo = pred[GRID_LO[g]];
