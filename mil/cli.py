@@ -13,7 +13,7 @@ import warnings
 
 from mil.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, MilDeprecationWarning, MilError, printable
 
-COMMANDS = ("synth", "extract", "build", "run", "train", "evaluate")
+COMMANDS = ("synth", "extract", "build", "run", "export-ssp", "train", "evaluate")
 
 DESCRIPTION = """\
 Model-in-the-loop verification of adaptive cruise control under aggressive highway cut-ins.
@@ -50,7 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
-        module = importlib.import_module(f"mil.commands.{name}")
+        module = importlib.import_module(f"mil.commands.{name.replace('-', '_')}")
         p = sub.add_parser(name, help=module.HELP, description=module.HELP,
                            formatter_class=HelpFormatter)
         module.add_arguments(p)

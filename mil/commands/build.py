@@ -1,5 +1,6 @@
-"""`mil build [--out DIR] [--force] [--fmu FOLDER ...]`: build the plant, predictor and
-controller FMUs, and your own (docs/extending.md)."""
+"""`mil build [--native] [--out DIR] [--force] [--fmu FOLDER ...]`: build the plant,
+predictor and controller FMUs (Python ones with pythonfmu, or native C ones with --native),
+and your own (docs/extending.md)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -14,7 +15,11 @@ HELP = ("build the plant, predictor and controller FMUs (and your own, --fmu), c
 def add_arguments(parser) -> None:
     """The options of `mil build`."""
     parser.add_argument("--out", metavar="DIR", default=None,
-                        help="output folder (default: build/fmus/ in the repository)")
+                        help="output folder (default: build/fmus/ in the repository, "
+                             "build/fmus-native/ with --native)")
+    parser.add_argument("--native", action="store_true",
+                        help="build the native (C, no Python at run time) FMUs with the "
+                             "system C compiler (docs/fmus.md)")
     parser.add_argument("--force", action="store_true",
                         help="rebuild even when the content hash is unchanged")
     parser.add_argument("--predictor-resources", metavar="DIR", default=None,
@@ -46,9 +51,18 @@ def run(args) -> int:
     if args.predictor_resources:
         check_predictor_resources(args.predictor_resources)
     try:
-        results = build_all_results(args.out, force=args.force,
-                                    predictor_resources=args.predictor_resources,
-                                    folders=args.fmu)
+        if args.native:
+            from fmus.native.build import NativeBuildError, build_native_all
+
+            try:
+                results = build_native_all(args.out, force=args.force,
+                                           predictor_resources=args.predictor_resources)
+            except NativeBuildError as exc:
+                raise InputError(str(exc), field="--native") from None
+        else:
+            results = build_all_results(args.out, force=args.force,
+                                        predictor_resources=args.predictor_resources,
+                                        folders=args.fmu)
     except FileNotFoundError as exc:
         raise InputError(str(exc)) from None
     for r in results:

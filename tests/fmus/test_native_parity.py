@@ -1,0 +1,181 @@
+"""The native (C) FMUs equal the Python cores: plant to 1e-9, predictor to 1e-5, controller
+command to 1e-3 m/s^2 (different QP solver: docs/fmus.md)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fmu_test_support import FmuRunner
+from test_fmu_parity import PLANT_OUTPUTS, _controller_inputs, _predictor_parity, _scenario
+
+from fmus.controller.controller_core import MpcController, MpcParams
+from fmus.native.build import build_native_all
+from fmus.plant.plant_core import Plant, PlantParams, bumper_distance_m
+from fmus.predictor.predictor_core import write_random_resources
+
+DT = 0.04
+
+
+def _plant_case(native_fmu_paths, params, core, sc, n, dt=DT):
+    fmu = FmuRunner(native_fmu_paths["plant"], "plant").initialize(**params)
+    worst = 0.0
+    try:
+        for k in range(n):
+            inputs = {name: sc[name][k] for name in sc}
+            fmu.set(**inputs)
+            leader = (inputs["leader_x_m"], inputs["leader_v_mps"], inputs["leader_length_m"],
+                      bool(inputs["leader_in_lane"]))
+            pv = (inputs["pv_x_m"], inputs["pv_v_mps"], inputs["pv_length_m"],
+                  bool(inputs["pv_in_lane"]))
+            s = core.sense(leader, pv)
+            expected = {"x_m": core.x_m, "v_mps": core.v_mps, "a_mps2": core.a_mps2,
+                        "gap_m": s.gap_m, "v_rel_mps": s.v_rel_mps, "ttc_s": s.ttc_s,
+                        "thw_s": s.thw_s, "has_target": s.has_target,
+                        "collision": core.collided or s.overlap,
+                        "pv_d_m": bumper_distance_m(core.x_m, core.params.length_m, pv[0],
+                                                    pv[2])}
+            got = fmu.get(*PLANT_OUTPUTS)
+            for name in PLANT_OUTPUTS:
+                a, b = float(got[name]), float(expected[name])
+                err = abs(a - b) / max(abs(a), abs(b), 1.0)
+                assert err <= 1e-9, (k, name, a, b)
+                worst = max(worst, err)
+            fmu.step(dt)
+            core.step(inputs["a_cmd_mps2"], dt, leader, pv)
+    finally:
+        fmu.close()
+    return worst
+
+
+def test_native_plant_equals_core(native_fmu_paths):
+    params = {"x0_m": 0.0, "v0_mps": 28.0, "a0_mps2": 0.2, "tau_s": 0.6,
+              "rolling_coeff": 0.01, "drag_per_m": 3e-4}
+    core = Plant(PlantParams(tau_s=0.6, rolling_coeff=0.01, drag_per_m=3e-4),
+                 x0_m=0.0, v0_mps=28.0, a0_mps2=0.2)
+    worst = _plant_case(native_fmu_paths, params, core, _scenario(150), 150)
+    assert worst == 0.0  # the same operations in the same order: bit for bit here
+
+
+@pytest.mark.parametrize("dt", [0.04, 0.013])
+def test_native_plant_equals_core_braking_to_standstill(native_fmu_paths, dt):
+    """Hard braking from 8 m/s on a grade: the stop-within-a-step branch and the hold."""
+    n = int(round(4.0 / dt))
+    sc = _scenario(n, seed=4)
+    sc["a_cmd_mps2"] = np.where(np.arange(n) * dt < 1.6, -7.0, 1.5)
+    params = {"v0_mps": 8.0, "grade_rad": 0.05, "rolling_coeff": 0.012}
+    core = Plant(PlantParams(grade_rad=0.05, rolling_coeff=0.012), v0_mps=8.0)
+    _plant_case(native_fmu_paths, params, core, sc, n, dt)
+    assert core.v_mps > 0.0  # it stopped and started again (covered both branches)
+
+
+def test_native_predictor_equals_core(native_fmu_paths, predictor_resources):
+    _predictor_parity(native_fmu_paths["predictor"], predictor_resources)
+
+
+@pytest.mark.parametrize("shape", [
+    {"hidden": 32, "head_units": 16, "horizon_s": [0.04, 0.25, 0.5, 1.0, 2.0, 2.5]},
+    {"hidden": 24, "head_units": 0, "lstm_layers": 2, "fc_units": 40},
+])
+def test_native_predictor_other_shapes(tmp_path, shape):
+    """Horizons off the MPC grid (interpolated, held beyond 2.5 s); two layers, no mid head."""
+    res = write_random_resources(tmp_path / "res", seed=5, **shape)
+    [result] = build_native_all(tmp_path / "out", predictor_resources=res, names=["predictor"])
+    _predictor_parity(result.path, res, n=20)
+
+
+def test_native_predictor_with_the_shipped_weights(tmp_path):
+    from fmus.build import DEFAULT_PREDICTOR_RESOURCES
+
+    if not (DEFAULT_PREDICTOR_RESOURCES / "weights.npz").is_file():
+        pytest.skip("no shipped predictor weights yet (mil train exports them)")
+    [result] = build_native_all(tmp_path / "out", names=["predictor"])
+    _predictor_parity(result.path, DEFAULT_PREDICTOR_RESOURCES, n=60)
+
+
+def _controller_parity(path, use_ref, n=120, params=None):
+    """Max |a_cmd native - a_cmd core| over an input sequence (a closed loop of the plant
+    core after a cut-in; both controllers see the same inputs); the solver status and the
+    sample clock (solved or held) must agree at every step."""
+    params = dict(params or {})
+    seq = _controller_inputs(n)
+    rng = np.random.default_rng(1)
+    refs = np.clip(rng.normal(-0.5, 0.8, (n, 30)), -3, 1.5)
+    fmu = FmuRunner(path, "ctl").initialize(use_ref=use_ref, **params)
+    core = MpcController(MpcParams(**params))
+    grid = core.params.ts_s * np.arange(1, 31)
+    worst = 0.0
+    try:
+        for k, row in enumerate(seq):
+            fmu.set(**row, **{f"a_ref_{i + 1}": refs[k, i] for i in range(30)})
+            fmu.step(DT)
+            ref = np.interp(grid, 0.1 * np.arange(1, 31), refs[k])  # as the Python wrapper
+            r = core.step(*row.values(), ref if use_ref else None, DT)
+            got = fmu.get("a_cmd_mps2", "solver_status", "fallback", "solve_time_s")
+            worst = max(worst, abs(got["a_cmd_mps2"] - r.a_cmd_mps2))
+            assert got["solver_status"] == r.status, k
+            assert bool(got["fallback"]) == r.fallback
+            assert (got["solve_time_s"] > 0) == r.solved
+    finally:
+        fmu.close()
+    return worst
+
+
+#: Tight OSQP tolerances: both solvers then converge to the QP's optimum, so a difference
+#: can only come from the QP itself (the C construction against the core's).
+TIGHT = {"eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 100000}
+
+
+@pytest.mark.parametrize("use_ref", [False, True])
+def test_native_controller_solves_the_same_qp(native_fmu_paths, use_ref):
+    worst = _controller_parity(native_fmu_paths["controller"], use_ref,
+                               params={"time_gap_s": 1.2, **TIGHT})
+    assert worst <= 1e-3
+
+
+def test_native_controller_same_qp_other_parameters(native_fmu_paths):
+    """Parameters that change every part of the QP (step, lag, limits, weights, clock);
+    the reference is interpolated onto the 0.08 s grid."""
+    params = {"ts_s": 0.08, "tau_s": 0.4, "a_min_mps2": -5.0, "jerk_max_mps3": 4.0,
+              "w_gap": 0.2, "w_jerk": 2.0, "safe_time_gap_s": 1.0, "sample_period_s": 0.0,
+              "v_set_mps": 28.0, **TIGHT}
+    assert _controller_parity(native_fmu_paths["controller"], True, n=80,
+                              params=params) <= 1e-3
+
+
+@pytest.mark.parametrize("use_ref", [False, True])
+def test_native_controller_default_tolerances(native_fmu_paths, use_ref):
+    """At the default eps 1e-4 both OSQPs stop early, at different points within their
+    tolerance (docs/fmus.md gives the measured difference): same statuses and sample
+    clock, commands within 0.05 m/s^2 on this sequence."""
+    worst = _controller_parity(native_fmu_paths["controller"], use_ref,
+                               params={"time_gap_s": 1.2})
+    assert worst <= 0.05
+
+
+def test_native_predictor_domain_and_persistence(tmp_path):
+    """in_domain / domain_weight and the blend towards persistence, as the Python FMU."""
+    import json
+
+    res = write_random_resources(tmp_path / "res", hidden=16, head_units=8, seed=2)
+    meta = json.loads((res / "meta.json").read_text())
+    n, i_v = len(meta["features"]), meta["features"].index("v_sv_mps")
+    lo, hi = [-1e9] * n, [1e9] * n
+    lo[i_v], hi[i_v] = 20.0, 40.0
+    meta["domain"] = {"min": lo, "max": hi, "margin": [2.0] * n}
+    (res / "meta.json").write_text(json.dumps(meta))
+    [result] = build_native_all(tmp_path / "out", predictor_resources=res, names=["predictor"])
+    _predictor_parity(result.path, res, n=20)  # inside and outside the envelope
+    fmu = FmuRunner(result.path, "pred_domain").initialize()
+    raw = {"x_sv_m": 0.0, "v_sv_mps": 30.0, "a_sv_mps2": -0.4, "x_pv_m": 30.0,
+           "v_pv_mps": 29.0, "d_m": 25.0}
+    try:
+        got = []
+        for v in (30.0, 19.0, 5.0):
+            fmu.set(**{**raw, "v_sv_mps": v})
+            fmu.step(DT)
+            got.append(fmu.get("in_domain", "domain_weight", "a_pred_10", "a_pred_30"))
+    finally:
+        fmu.close()
+    assert got[0]["in_domain"] and got[0]["domain_weight"] == 1.0
+    assert not got[1]["in_domain"] and abs(got[1]["domain_weight"] - 0.5) < 1e-9
+    assert got[2]["domain_weight"] == 0.0
+    assert abs(got[2]["a_pred_10"] + 0.4) < 1e-9 and abs(got[2]["a_pred_30"] + 0.4) < 1e-9
