@@ -12,7 +12,7 @@ import sys
 
 from mil.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, MilError, printable
 
-COMMANDS = ("synth", "extract", "build", "run", "train", "evaluate")
+COMMANDS = ("synth", "extract", "build", "run", "train", "evaluate", "falsify", "export-xosc")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -20,7 +20,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
-        module = importlib.import_module(f"mil.commands.{name}")
+        module = importlib.import_module(f"mil.commands.{name.replace('-', '_')}")
         p = sub.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
         p.set_defaults(_run=module.run)

@@ -1,0 +1,266 @@
+"""`mil export-xosc`: a mil scenario as ASAM OpenSCENARIO 1.2 + OpenDRIVE (scenariogeneration).
+
+Per scenario three files: ``<name>.xodr``, the straight road (one driving direction, the
+SV's lane and the PV's lane it came from); ``<name>.xosc``, the *replay*: every vehicle
+(the recorded SV as "ego", the PV, the leader) follows its recorded track as a timed
+trajectory (FollowTrajectoryAction on a Polyline with a time per vertex, one per
+trajectory row); ``<name>_parametric.xosc``, the *parametric* variant: the vehicles start
+where they were at t = 0 with their speeds, and the PV changes lanes (LaneChangeAction,
+its duration a parameter) when its gap to the SV reaches the recorded gap at which its
+lane change began (a declared parameter like the speeds).
+
+Coordinates: mil scenario x is already along the direction of travel (highD's direction-1
+tracks, which move towards -x, and its y axis, which points down, are normalised when
+mil reads a recording), so OpenSCENARIO world x = scenario x, and world y points left
+(OpenSCENARIO is right-handed, z up). The road's right-hand lanes (ids -1, -2) carry the
+traffic: the SV's lane is -2 (the right one), the PV comes from -1 on its left. Lateral
+positions come from the trajectory's ``pv_y_m`` column where present (parametric cut-ins
+of `mil falsify`), else from a min-jerk lane change whose duration matches the recorded
+lateral speed (``cutin.lateral_speed_mps``): scenario files hold no lateral track.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from mil.falsify.cutin import LANE_WIDTH_M, MIN_JERK_PEAK, _min_jerk
+
+OSC_MINOR_VERSION = 2  # OpenSCENARIO 1.2
+SV_LANE_ID, PV_FROM_LANE_ID = -2, -1
+ROAD_MARGIN_M = 100.0  # road beyond the first and the last position of any vehicle
+DEFAULT_LC_DURATION_S = 4.0  # when a scenario records no lateral speed
+VEHICLE_WIDTH_M = 1.8
+
+
+def lane_centre_y(lane_id: int, lane_width_m: float = LANE_WIDTH_M) -> float:
+    """World y of a right-hand lane's centre (the road's reference line at y = 0)."""
+    return -(abs(lane_id) - 0.5) * lane_width_m
+
+
+def pv_lateral_m(scenario, lane_width_m: float = LANE_WIDTH_M) -> np.ndarray:
+    """The PV's lateral offset from the SV lane's centre (left positive) at each row."""
+    traj = scenario.trajectory
+    if "pv_y_m" in traj.columns:
+        return traj["pv_y_m"].to_numpy(dtype=float)
+    t = traj["t_s"].to_numpy(dtype=float)
+    duration = lc_duration_s(scenario, lane_width_m)
+    t_lc = float(scenario.source.lane_change_time_s)
+    return lane_width_m * (1.0 - _min_jerk((t - (t_lc - duration / 2)) / duration))
+
+
+def lc_duration_s(scenario, lane_width_m: float = LANE_WIDTH_M) -> float:
+    lat = float(scenario.cutin.get("lateral_speed_mps", math.nan))
+    if "lc_duration_s" in scenario.cutin:
+        return float(scenario.cutin["lc_duration_s"])
+    return MIN_JERK_PEAK * lane_width_m / lat if lat > 0 else DEFAULT_LC_DURATION_S
+
+
+def _vehicle(name: str, length_m: float):
+    from scenariogeneration import xosc
+
+    bb = xosc.BoundingBox(VEHICLE_WIDTH_M, length_m, 1.5, 0.0, 0.0, 0.75)
+    front = xosc.Axle(0.5, 0.65, 1.6, 0.3 * length_m, 0.33)
+    rear = xosc.Axle(0.0, 0.65, 1.6, -0.3 * length_m, 0.33)
+    return xosc.Vehicle(name, xosc.VehicleCategory.car, bb, front, rear, 69.0, 10.0, 10.0)
+
+
+def _road(scenario, out: Path, lane_width_m: float) -> tuple[Path, float]:
+    """The .xodr of the straight road; returns its path and its start x."""
+    from scenariogeneration import xodr
+
+    traj = scenario.trajectory
+    xs = np.concatenate([traj[c].to_numpy(dtype=float) for c in ("sv_x_m", "pv_x_m")]
+                        + ([traj["leader_x_m"].to_numpy(dtype=float)] if scenario.leader
+                           else []) + [[scenario.sv.x0_m]])
+    x0 = math.floor(float(xs.min()) - ROAD_MARGIN_M)
+    length = math.ceil(float(xs.max()) + ROAD_MARGIN_M) - x0
+    road = xodr.create_road(xodr.Line(length), id=1, left_lanes=0, right_lanes=2,
+                            lane_width=lane_width_m)
+    road.planview.set_start_point(x0, 0.0, 0.0)
+    odr = xodr.OpenDrive(scenario.name)
+    odr.add_road(road)
+    odr.adjust_roads_and_lanes()
+    path = out / f"{scenario.name}.xodr"
+    odr.write_xml(str(path))
+    return path, x0
+
+
+def _start_trigger(t_s: float = 0.0):
+    from scenariogeneration import xosc
+
+    return xosc.ValueTrigger("start", 0, xosc.ConditionEdge.none,
+                             xosc.SimulationTimeCondition(t_s, xosc.Rule.greaterOrEqual))
+
+
+def _story(name: str, events: list[tuple[str, str, object, object]]):
+    """One Act with a ManeuverGroup per (actor, event name, action, trigger)."""
+    from scenariogeneration import xosc
+
+    act = xosc.Act(f"{name}_act", _start_trigger())
+    for actor, ev_name, action, trigger in events:
+        event = xosc.Event(ev_name, xosc.Priority.override)
+        event.add_action(f"{ev_name}_action", action)
+        event.add_trigger(trigger)
+        man = xosc.Maneuver(f"{ev_name}_maneuver")
+        man.add_event(event)
+        group = xosc.ManeuverGroup(f"{ev_name}_group")
+        group.add_actor(actor)
+        group.add_maneuver(man)
+        act.add_maneuver_group(group)
+    story = xosc.Story(f"{name}_story")
+    story.add_act(act)
+    return story
+
+
+def _actors(scenario) -> list[tuple[str, str, float]]:
+    """(entity name, trajectory column prefix, length) of every vehicle."""
+    out = [("Ego", "sv", scenario.sv.length_m), ("PV", "pv", scenario.pv.length_m)]
+    if scenario.leader is not None:
+        out.append(("Leader", "leader", scenario.leader.length_m))
+    return out
+
+
+def _lateral(scenario, prefix: str, lane_width_m: float) -> np.ndarray:
+    n = len(scenario.trajectory)
+    y_sv = lane_centre_y(SV_LANE_ID, lane_width_m)
+    if prefix == "pv":
+        return y_sv + pv_lateral_m(scenario, lane_width_m)
+    return np.full(n, y_sv)
+
+
+def _scenario_document(scenario, road_file: str, parameters, entities_init, story,
+                       duration_s: float):
+    from scenariogeneration import xosc
+
+    entities, init = entities_init
+    stop = xosc.ValueTrigger("stop", 0, xosc.ConditionEdge.rising,
+                             xosc.SimulationTimeCondition(duration_s, xosc.Rule.greaterThan),
+                             triggeringpoint="stop")
+    board = xosc.StoryBoard(init, stop)
+    board.add_story(story)
+    return xosc.Scenario(scenario.name, "mil export-xosc", parameters, entities, board,
+                         xosc.RoadNetwork(roadfile=road_file), xosc.Catalog(),
+                         osc_minor_version=OSC_MINOR_VERSION)
+
+
+def _entities_and_init(scenario, x_at, v_at, lane_width_m: float):
+    from scenariogeneration import xosc
+
+    entities, init = xosc.Entities(), xosc.Init()
+    for name, prefix, length in _actors(scenario):
+        entities.add_scenario_object(name, _vehicle(name, length))
+        y = _lateral(scenario, prefix, lane_width_m)[0]
+        init.add_init_action(name, xosc.TeleportAction(xosc.WorldPosition(x_at(prefix), y, 0,
+                                                                           0)))
+        step = xosc.TransitionDynamics(xosc.DynamicsShapes.step, xosc.DynamicsDimension.time, 0)
+        init.add_init_action(name, xosc.AbsoluteSpeedAction(v_at(prefix), step))
+    return entities, init
+
+
+def replay_xosc(scenario, road_file: str, lane_width_m: float = LANE_WIDTH_M):
+    """The replay: each vehicle on a timed polyline through its recorded positions."""
+    from scenariogeneration import xosc
+
+    traj = scenario.trajectory
+    t = traj["t_s"].to_numpy(dtype=float)
+    ents = _entities_and_init(scenario, lambda p: float(traj[f"{p}_x_m"].iloc[0]),
+                              lambda p: float(traj[f"{p}_v_mps"].iloc[0]), lane_width_m)
+    events = []
+    for name, prefix, _ in _actors(scenario):
+        x = traj[f"{prefix}_x_m"].to_numpy(dtype=float)
+        y = _lateral(scenario, prefix, lane_width_m)
+        heading = np.arctan2(np.gradient(y, t), np.maximum(np.gradient(x, t), 1e-3))
+        verts = [xosc.WorldPosition(round(float(a), 4), round(float(b), 4), 0,
+                                    round(float(h), 6)) for a, b, h in zip(x, y, heading,
+                                                                            strict=True)]
+        shape = xosc.Trajectory(f"{name}_recorded", False)
+        shape.add_shape(xosc.Polyline([round(float(v), 6) for v in t], verts))
+        follow = xosc.FollowTrajectoryAction(
+            shape, xosc.FollowingMode.position, xosc.ReferenceContext.absolute, 1, 0)
+        events.append((name, f"{name}_replay", follow, _start_trigger()))
+    story = _story(f"{scenario.name}_replay", events)
+    return _scenario_document(scenario, road_file, xosc.ParameterDeclarations(), ents, story,
+                              float(scenario.duration_s))
+
+
+def parametric_xosc(scenario, road_file: str, lane_width_m: float = LANE_WIDTH_M):
+    """The parametric variant: a LaneChangeAction triggered at the recorded gap."""
+    from scenariogeneration import xosc
+
+    traj = scenario.trajectory
+    t = traj["t_s"].to_numpy(dtype=float)
+    duration = lc_duration_s(scenario, lane_width_m)
+    t_lc = float(scenario.source.lane_change_time_s)
+    t_start = max(0.0, t_lc - duration / 2)
+    k = int(min(np.searchsorted(t, t_start), len(t) - 1))
+    gap = lambda i: float(traj["pv_x_m"].iloc[i] - scenario.pv.length_m / 2  # noqa: E731
+                          - traj["sv_x_m"].iloc[i] - scenario.sv.length_m / 2)
+    trigger_gap = gap(k)
+    params = xosc.ParameterDeclarations()
+    values = {"EgoSpeed": float(traj["sv_v_mps"].iloc[0]),
+              "PvSpeed": float(traj["pv_v_mps"].iloc[0]),
+              "LeaderSpeed": float(traj["leader_v_mps"].iloc[0]),
+              "TriggerGap": round(trigger_gap, 3), "LaneChangeDuration": round(duration, 3)}
+    for name, value in values.items():
+        params.add_parameter(xosc.Parameter(name, xosc.ParameterType.double, str(value)))
+    speed_param = {"sv": "$EgoSpeed", "pv": "$PvSpeed", "leader": "$LeaderSpeed"}
+    ents = _entities_and_init(scenario, lambda p: float(traj[f"{p}_x_m"].iloc[0]),
+                              lambda p: speed_param[p], lane_width_m)
+    # the gap closes (PV slower or SV faster) or opens until it reaches the trigger value
+    rule = xosc.Rule.lessThan if gap(0) > trigger_gap else xosc.Rule.greaterThan
+    cond = xosc.RelativeDistanceCondition("$TriggerGap", rule,
+                                          xosc.RelativeDistanceType.longitudinal, "Ego",
+                                          alongroute=False, freespace=True,
+                                          coordinate_system=xosc.CoordinateSystem.entity)
+    trigger = xosc.EntityTrigger("pv_at_recorded_gap", 0, xosc.ConditionEdge.none, cond, "PV")
+    dyn = xosc.TransitionDynamics(xosc.DynamicsShapes.sinusoidal, xosc.DynamicsDimension.time,
+                                  "$LaneChangeDuration")
+    change = xosc.AbsoluteLaneChangeAction(SV_LANE_ID, dyn)
+    story = _story(f"{scenario.name}_parametric", [("PV", "PV_cut_in", change, trigger)])
+    return _scenario_document(scenario, road_file, params, ents, story,
+                              float(scenario.duration_s))
+
+
+def export_scenario(scenario, out_dir: str | Path,
+                    lane_width_m: float = LANE_WIDTH_M) -> tuple[Path, Path, Path]:
+    """Write ``<name>.xodr``, ``<name>.xosc`` (replay), ``<name>_parametric.xosc``."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    road, _ = _road(scenario, out, lane_width_m)
+    replay = out / f"{scenario.name}.xosc"
+    replay_xosc(scenario, road.name, lane_width_m).write_xml(str(replay))
+    param = out / f"{scenario.name}_parametric.xosc"
+    parametric_xosc(scenario, road.name, lane_width_m).write_xml(str(param))
+    return road, replay, param
+
+
+def export_scenarios(patterns: list[str], out_dir: str | Path) -> list[tuple[Path, Path, Path]]:
+    """Load every scenario first (any malformed one: ValidationError, nothing written)."""
+    from mil.errors import ValidationError
+    from mil.scenario import load_scenarios
+    from mil.sim.plan import expand_patterns
+
+    scenarios, errors = load_scenarios(expand_patterns(patterns))
+    if errors:
+        raise ValidationError([p for e in errors for p in e.problems])
+    return [export_scenario(sc, out_dir) for sc in scenarios]
+
+
+def read_polyline(path: str | Path, entity: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(time, x, y) of the vertices of ``entity``'s replay trajectory in a written .xosc."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(path).getroot()
+    for group in root.iter("ManeuverGroup"):
+        names = [a.get("entityRef") for a in group.iter("EntityRef")]
+        if entity not in names:
+            continue
+        verts = list(group.iter("Vertex"))
+        if verts:
+            pos = [v.find("Position/WorldPosition") for v in verts]
+            return (np.array([float(v.get("time")) for v in verts]),
+                    np.array([float(p.get("x")) for p in pos]),
+                    np.array([float(p.get("y")) for p in pos]))
+    raise KeyError(f"no trajectory of {entity!r} in {path}")

@@ -1,0 +1,65 @@
+"""Simulate generated cut-ins through mil's runner (`mil.sim.pool.run_jobs`: local worker
+processes or a Dask cluster) and score each run by the spec's STL robustness."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from mil.falsify.spec import Spec, robustness, stl_signals
+from mil.sim.jobs import ERROR, Job
+
+
+@dataclass
+class SystemRunner:
+    """A system with its FMUs built and its wiring checked, ready to run scenarios."""
+
+    name: str
+    path: str
+    text: str
+    fmu_paths: dict[str, str]
+    fmu_hashes: dict[str, str]
+    cosim: object = field(repr=False, default=None)
+
+    @classmethod
+    def load(cls, system: str, fmu_dir: str | Path | None = None) -> SystemRunner:
+        """Load and check a shipped or user system (ValidationError / InputError, exit 2)."""
+        from fmus import build
+        from mil.sim.fmu_cache import file_sha256
+        from mil.sim.master import CoSimulation
+        from mil.sim.system import load_system, system_path
+
+        parsed = load_system(system_path(system))
+        names = [n for n in build.FMU_NAMES if n in {f.fmu for f in parsed.fmus.values()}]
+        built = build.build_all_results(None if fmu_dir is None else Path(fmu_dir), names=names)
+        paths = {r.name: str(r.path) for r in built}
+        cosim = CoSimulation(parsed, paths)  # checks the wiring against the FMUs
+        return cls(parsed.name, str(parsed.path), Path(parsed.path).read_text(encoding="utf-8"),
+                   paths, {n: file_sha256(Path(p)) for n, p in paths.items()}, cosim)
+
+    def jobs(self, scenarios: list, first_index: int = 0) -> list[Job]:
+        from mil.sim.master import scenario_hash
+
+        out = []
+        for k, sc in enumerate(scenarios):
+            self.cosim.bind(sc)  # every scenario reference resolves (ValidationError if not)
+            out.append(Job(first_index + k, sc, scenario_hash(sc), self.name, self.path,
+                           self.text, dict(self.fmu_paths), dict(self.fmu_hashes)))
+        return out
+
+    def run(self, scenarios: list, *, workers: int | None = None,
+            scheduler: str | None = None, first_index: int = 0) -> tuple[list[dict], bool]:
+        """Results in scenario order (and whether Ctrl-C stopped the batch)."""
+        from mil.sim.pool import run_jobs
+
+        return run_jobs(self.jobs(scenarios, first_index), workers=workers,
+                        scheduler=scheduler, progress=False)
+
+
+def score(spec: Spec, result: dict, monitors: list | None = None) -> dict[str, float]:
+    """Robustness of one run (formula -> value, "" the property); NaN for a run in error."""
+    if result["status"] == ERROR or not result.get("series"):
+        return {**{f.name: math.nan for f in spec.formulas}, "": math.nan}
+    step = float(result["step_size_s"])
+    return robustness(spec, stl_signals(result["series"], result["lane_change_time_s"]),
+                      step, monitors)
