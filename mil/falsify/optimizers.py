@@ -36,7 +36,8 @@ class CmaSearch:
         self.dim = dim
         self.rng = np.random.default_rng(seed)
         self.seed = seed
-        self.popsize = max(batch, 4 + int(3 * math.log(max(dim, 1))))  # cma's default size
+        # cma's default population, whatever the batch: results must not depend on -j
+        self.popsize = 4 + int(3 * math.log(max(dim, 1)))
         self.restarts = 0
         self._start()
 

@@ -1,0 +1,115 @@
+"""`mil export-xosc`: OpenSCENARIO 1.2 + OpenDRIVE files, valid against the ASAM XSDs that
+scenariogeneration ships, and faithful to the recorded positions."""
+from __future__ import annotations
+
+import functools
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("scenariogeneration")
+
+from mil.cli import main  # noqa: E402
+from mil.export.xosc import (  # noqa: E402
+    PV_FROM_LANE_ID,
+    SV_LANE_ID,
+    export_scenario,
+    lane_centre_y,
+    read_polyline,
+)
+from mil.falsify.cutin import CutinParams, cutin_scenario  # noqa: E402
+from mil.scenario import load_scenario  # noqa: E402
+from tests.mil_run_support import SHIPPED_SCENARIOS  # noqa: E402
+
+
+@functools.cache
+def _schemas():
+    import scenariogeneration
+    from lxml import etree
+
+    folder = Path(scenariogeneration.__file__).resolve().parents[1] / "schemas"
+    return (etree.XMLSchema(etree.parse(str(folder / "OpenSCENARIO_1_2.xsd"))),
+            etree.XMLSchema(etree.parse(str(folder / "opendrive_17_core.xsd"))))
+
+
+def _assert_valid(path: Path) -> None:
+    from lxml import etree
+
+    osc, odr = _schemas()
+    schema = odr if path.suffix == ".xodr" else osc
+    ok = schema.validate(etree.parse(str(path)))
+    assert ok, f"{path.name}: " + "; ".join(str(e) for e in list(schema.error_log)[:3])
+
+
+def test_every_shipped_scenario_exports_to_valid_files(tmp_path, capsys):
+    assert len(SHIPPED_SCENARIOS) >= 10
+    code = main(["export-xosc", *map(str, SHIPPED_SCENARIOS), "--out", str(tmp_path)])
+    assert code == 0, capsys.readouterr().err
+    for sc in SHIPPED_SCENARIOS:
+        files = [tmp_path / f"{sc.stem}.xodr", tmp_path / f"{sc.stem}.xosc",
+                 tmp_path / f"{sc.stem}_parametric.xosc"]
+        for f in files:
+            _assert_valid(f)
+    root = ET.parse(tmp_path / f"{SHIPPED_SCENARIOS[0].stem}.xosc").getroot()
+    header = root.find("FileHeader")
+    assert (header.get("revMajor"), header.get("revMinor")) == ("1", "2")
+    assert root.find("RoadNetwork/LogicFile").get("filepath") == f"{SHIPPED_SCENARIOS[0].stem}.xodr"
+
+
+def test_replay_reads_back_the_recorded_positions(tmp_path):
+    sc = load_scenario(SHIPPED_SCENARIOS[0])
+    _, replay, _ = export_scenario(sc, tmp_path)
+    tr = sc.trajectory
+    for entity, prefix in (("Ego", "sv"), ("PV", "pv"), ("Leader", "leader")):
+        if entity == "Leader" and sc.leader is None:
+            continue
+        t, x, y = read_polyline(replay, entity)
+        np.testing.assert_allclose(t, tr["t_s"], atol=1e-6)
+        np.testing.assert_allclose(x, tr[f"{prefix}_x_m"], atol=1e-4)
+    _, _, y_pv = read_polyline(replay, "PV")
+    _, _, y_sv = read_polyline(replay, "Ego")
+    assert y_sv == pytest.approx(np.full(len(y_sv), lane_centre_y(SV_LANE_ID)))
+    # the PV comes from the lane on the SV's left (y left-positive) and ends in the SV's
+    i_lc = int(round(sc.source.lane_change_time_s / sc.step_size_s))
+    assert y_pv[0] == pytest.approx(lane_centre_y(PV_FROM_LANE_ID), abs=0.05)
+    assert y_pv[-1] == pytest.approx(lane_centre_y(SV_LANE_ID), abs=0.05)
+    # at the recorded lane change (first in-lane frame) it crosses the lane boundary
+    boundary = (lane_centre_y(SV_LANE_ID) + lane_centre_y(PV_FROM_LANE_ID)) / 2
+    assert y_pv[i_lc - 1] >= boundary - 0.1 and y_pv[i_lc + 1] <= boundary + 0.1
+
+
+def test_parametric_variant_declares_parameters_and_triggers_at_the_recorded_gap(tmp_path):
+    p = CutinParams(v_sv_mps=30, v_rel_mps=-2.0, gap_m=12.0, lc_duration_s=4.0,
+                    leader_present=0.0)
+    sc = cutin_scenario(p, "gen", {"no_collision": {}})
+    road, replay, param = export_scenario(sc, tmp_path)
+    for f in (road, replay, param):
+        _assert_valid(f)
+    root = ET.parse(param).getroot()
+    decl = {d.get("name"): float(d.get("value"))
+            for d in root.iter("ParameterDeclaration")}
+    assert decl["EgoSpeed"] == 30 and decl["PvSpeed"] == 28 and decl["LaneChangeDuration"] == 4
+    tr = sc.trajectory
+    k = int(round((sc.source.lane_change_time_s - 2.0) / 0.04))  # lateral motion starts
+    gap = tr["pv_x_m"][k] - tr["sv_x_m"][k] - 4.5
+    assert decl["TriggerGap"] == pytest.approx(gap, abs=1e-3)
+    cond = next(root.iter("RelativeDistanceCondition"))
+    assert cond.get("value") == "$TriggerGap" and cond.get("rule") == "lessThan"
+    lc = next(root.iter("LaneChangeAction"))
+    assert lc.find("LaneChangeActionDynamics").get("value") == "$LaneChangeDuration"
+    assert lc.find("LaneChangeTarget/AbsoluteTargetLane").get("value") == str(SV_LANE_ID)
+    # the generated lateral track (pv_y_m) is what the replay carries
+    _, _, y = read_polyline(replay, "PV")
+    np.testing.assert_allclose(y, lane_centre_y(SV_LANE_ID) + tr["pv_y_m"], atol=1e-4)
+    assert not any(e.get("entityRef") == "Leader" for e in root.iter("EntityRef"))
+
+
+def test_bad_scenario_exits_2_and_writes_nothing(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("schema: mil.scenario/1\nname: x\n", encoding="utf-8")
+    out = tmp_path / "out"
+    assert main(["export-xosc", str(bad), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "bad.yaml" in err and "Traceback" not in err and not out.exists()
