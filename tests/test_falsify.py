@@ -202,3 +202,19 @@ def test_cutin_params_round_trip_through_the_box():
     with pytest.raises(ValidationError):
         param_space({"gap_m": [3, 2]})
     assert math.isfinite(p.gap_m)
+
+
+def test_searches_on_a_dask_cluster(tmp_path):
+    from distributed import LocalCluster
+
+    from mil.falsify.search import falsify
+
+    spec = _spec(tmp_path, "  gap: always (gap > 0)", "{leader_present: [0, 0]}")
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        r = falsify("mpc", spec=spec, budget=2, optimizer="random", seed=3,
+                    scheduler=cluster.scheduler_address, write=False, fmu_dir=fmu_dir(),
+                    progress=False)
+    assert len(r.evaluations) == 2
+    assert all(e["status"] in ("PASS", "FAIL") for e in r.evaluations)
+    assert all(math.isfinite(e["robustness"]) for e in r.evaluations)

@@ -79,6 +79,9 @@ def falsification_document(result) -> dict:
                  "criteria": prop.criteria},
         "bounds": result.box.to_dict(),
         "falsifying": result.falsifying,
+        # reported apart: cut-ins the referee says no careful driver could have handled
+        "controller_faults": [f["scenario"] for f in result.falsifying if not f["unavoidable"]],
+        "unavoidable": [f["scenario"] for f in result.falsifying if f["unavoidable"]],
         "evaluations": [{k: e[k] for k in ("simulation", "params", "robustness", "formulas",
                                            "status")} for e in result.evaluations],
     }

@@ -10,7 +10,7 @@ import math
 import mil
 from mil.falsify.cutin import PARAM_UNITS
 
-_W, _H, _PAD = 520.0, 240.0, 36.0
+_W, _H, _PAD = 520.0, 240.0, 46.0
 _CELL = 170.0
 
 
@@ -37,7 +37,7 @@ def _colour(rob: float, lo: float, hi: float) -> str:
     if rob < 0:
         return "#d62728"
     f = 0.0 if hi <= 0 else min(1.0, rob / hi)
-    return f"rgb({int(250 - 200 * f)},{int(190 - 80 * f)},{int(60 + 160 * f)})"
+    return f"hsl({30 + 190 * f:.0f},80%,{52 - 10 * f:.0f}%)"  # orange (near 0) to blue
 
 
 def _robustness_plot(evals: list[dict]) -> str:
@@ -80,6 +80,13 @@ def _robustness_plot(evals: list[dict]) -> str:
             + f'<text x="{_W / 2:.0f}" y="{_H - 6:.0f}" text-anchor="middle">simulation</text>'
             f'<text x="10" y="{_H / 2:.0f}" transform="rotate(-90 10 {_H / 2:.0f})" '
             f'text-anchor="middle">robustness (symlog)</text>'
+            f'<text x="{_PAD - 3}" y="{py(max(finite)) + 4:.1f}" text-anchor="end" '
+            f'font-size="10">{max(finite):.3g}</text>'
+            f'<text x="{_PAD - 3}" y="{py(min(finite)) + 4:.1f}" text-anchor="end" '
+            f'font-size="10">{min(finite):.3g}</text>'
+            f'<text x="{_PAD}" y="{_H - _PAD + 14:.0f}" font-size="10">1</text>'
+            f'<text x="{_W - _PAD:.0f}" y="{_H - _PAD + 14:.0f}" text-anchor="end" '
+            f'font-size="10">{len(evals)}</text>'
             f'<text x="{_W - _PAD:.0f}" y="{zero - 4:.1f}" text-anchor="end" '
             f'fill="#d62728">0: violated below</text></svg>')
 
@@ -109,20 +116,19 @@ def _scatter(evals: list[dict], a: str, b: str, bounds: dict, hi: float) -> str:
             f'y {_esc(b)} [{_esc(PARAM_UNITS.get(b, ""))}]</figcaption></figure>')
 
 
-def _falsifying_table(doc: dict) -> str:
+def _falsifying_table(found: list[dict], none: str) -> str:
     rows = []
-    for f in doc["falsifying"]:
-        fault = "unavoidable (not the controller's fault)" if f["unavoidable"] else "controller"
+    for f in found:
         conf = "yes" if f["confirmed"] else f"NO ({_esc(f['rerun']['status'])})"
         params = ", ".join(f"{_esc(k)} {_fmt(v)}" for k, v in f["params"].items())
         rows.append(f'<tr><td><a href="{_esc(f["page"])}">{_esc(f["scenario"])}</a></td>'
                     f'<td class="num">{f["simulation"]}</td><td class="num">'
-                    f'{_fmt(f["robustness"])}</td><td>{conf}</td><td>{fault}</td>'
+                    f'{_fmt(f["robustness"])}</td><td>{conf}</td>'
                     f'<td><a href="{_esc(f["file"])}">yaml</a></td><td>{params}</td></tr>')
     if not rows:
-        return "<p>No falsifying cut-in was found within the budget.</p>"
+        return f"<p>{_esc(none)}</p>"
     return ("<table><tr><th>scenario (its mil run page)</th><th>simulation</th>"
-            "<th>robustness</th><th>fails mil run</th><th>whose fault</th><th>file</th>"
+            "<th>robustness</th><th>fails mil run</th><th>file</th>"
             "<th>parameters</th></tr>" + "".join(rows) + "</table>")
 
 
@@ -153,12 +159,17 @@ figcaption{{font-size:11px;max-width:{_CELL:.0f}px}}code{{font-size:13px}}</styl
 {len(doc['falsifying'])} falsifying cut-ins, {len(split)} of them unavoidable for the
 reference ({_esc(run['referee'])}) and so reported apart.</p>
 <h2>Property</h2><ul>{formulas}</ul><p>{_esc(doc['spec']['description'])}</p>
-<h2>Falsifying cut-ins</h2>{_falsifying_table(doc)}
+<h2>Falsifying cut-ins: the controller's fault</h2>
+{_falsifying_table([f for f in doc["falsifying"] if not f["unavoidable"]], "None.")}
+<h2>Falsifying cut-ins no careful driver could handle ({_esc(run['referee'])})</h2>
+<p>Reported apart: the reference violates the property on these too.</p>
+{_falsifying_table(split, "None.")}
 <h2>Robustness against simulations</h2>
 <p>Each simulation's robustness (red: violated), the line is the running minimum.</p>
 {_robustness_plot(evals)}
 <h2>Parameters, coloured by robustness</h2>
-<p>Red: violated; orange to blue: satisfied by a growing margin.</p>{scatter}
+<p>Red: violated; orange (just satisfied) through green to blue (robustness {hi:.3g} or more).</p>
+{scatter}
 <p style="color:#777">mil {_esc(mil.__version__)}; falsification.json has every
 evaluation.</p></body></html>
 """
