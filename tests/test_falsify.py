@@ -218,3 +218,13 @@ def test_searches_on_a_dask_cluster(tmp_path):
     assert len(r.evaluations) == 2
     assert all(e["status"] in ("PASS", "FAIL") for e in r.evaluations)
     assert all(math.isfinite(e["robustness"]) for e in r.evaluations)
+
+
+def test_a_fully_fixed_box_is_one_simulation(tmp_path):
+    from mil.falsify.search import falsify
+
+    fixed = ", ".join(f"{n}: [{v}, {v}]" for n, v in CutinParams().as_dict().items())
+    spec = _spec(tmp_path, "  gap: always (gap > 0)", "{" + fixed + "}")
+    r = falsify("mpc", spec=spec, budget=5, optimizer="cma", seed=0, workers=0,
+                write=False, fmu_dir=fmu_dir(), progress=False)
+    assert len(r.evaluations) == 1 and r.evaluations[0]["params"] == CutinParams().as_dict()

@@ -20,7 +20,8 @@ def confirm_and_write(result, runner, referee, opts, workers, scheduler) -> None
     from mil.sim.plan import verify
 
     out = Path(result.out_dir)
-    bad = [e for e in result.evaluations if e["robustness"] < 0]
+    # interrupted (Ctrl-C): the JSON and the page of what finished, no re-simulation
+    bad = [] if result.interrupted else [e for e in result.evaluations if e["robustness"] < 0]
     files = []
     for e in bad:
         sc = e["scenario"]

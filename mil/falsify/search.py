@@ -116,7 +116,7 @@ def _search(result: Falsification, runner: SystemRunner, opts: GeneratorOptions,
     # Each batch starts a worker pool (a second or so): batches of several simulations
     # amortise it; in-process (workers=0) random search goes one at a time.
     batch = 1 if workers == 0 else max(8, 2 * (workers or default_workers()))
-    opt = make_optimizer(result.optimizer, dim, result.seed, batch)
+    opt = make_optimizer(result.optimizer if dim else "random", dim, result.seed, batch)
     monitors = prop.monitors(0.04)
     t0 = time.perf_counter()
     bar = tqdm(total=result.budget, unit="sim", disable=not progress, dynamic_ncols=True)
