@@ -25,13 +25,12 @@ from pathlib import Path
 
 import numpy as np
 
-from mil.falsify.cutin import LANE_WIDTH_M, MIN_JERK_PEAK, _min_jerk
+from mil.falsify.cutin import LANE_WIDTH_M, MIN_JERK_PEAK, VEHICLE_WIDTH_M, _min_jerk
 
 OSC_MINOR_VERSION = 2  # OpenSCENARIO 1.2
 SV_LANE_ID, PV_FROM_LANE_ID = -2, -1
 ROAD_MARGIN_M = 100.0  # road beyond the first and the last position of any vehicle
 DEFAULT_LC_DURATION_S = 4.0  # when a scenario records no lateral speed
-VEHICLE_WIDTH_M = 1.8
 
 
 def lane_centre_y(lane_id: int, lane_width_m: float = LANE_WIDTH_M) -> float:

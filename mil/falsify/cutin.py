@@ -10,7 +10,8 @@ jerk-limited longitudinal acceleration, speeds never below 0); the scenario vali
 
 Coordinates are those of every mil scenario: x along the direction of travel, the SV's
 centre at x = 0 at t = 0. The PV's lateral position is written as an extra trajectory
-column ``pv_y_m`` (its centre's offset from the SV lane's centre, positive to the left).
+column ``pv_y_m`` (its centre's offset from the SV lane's centre, positive to the left),
+with ``pv_intrusion_m`` (how far its body reaches into the SV's lane).
 """
 from __future__ import annotations
 
@@ -27,6 +28,7 @@ from mil.scenario import ReplayedVehicle, Scenario, Source, SvInit
 
 LANE_WIDTH_M = 3.75  # German motorway lane (RAA), highD's lanes are 3.5-3.9 m
 VEHICLE_LENGTH_M = 4.5  # median car length of the extracted events (len_sv_m, len_pv_m)
+VEHICLE_WIDTH_M = 1.8  # a mid-size car (highD's car widths are ~1.7-2.0 m)
 STEP_S = 0.04  # highD's 25 Hz
 LEAD_IN_S = 0.5  # the PV keeps its lane this long before its lateral motion starts
 #: Min-jerk lane change: the peak lateral speed is 15/8 of the mean (W / T).
@@ -245,6 +247,9 @@ def cutin_scenario(params: CutinParams, name: str,
         "leader_in_lane": leader_in, "pv_x_m": pv_x, "pv_v_mps": pv_v, "pv_in_lane": pv_in,
         "sv_x_m": sv_x, "sv_v_mps": np.full(n, p.v_sv_mps), "sv_a_mps2": np.zeros(n),
         "pv_y_m": pv_y, "pv_a_mps2": a_pv,
+        # how far the PV's body reaches across the marking into the SV's lane (negative:
+        # its near side's distance from it); the reference drivers perceive the cut-in by it
+        "pv_intrusion_m": opt.lane_width_m / 2 + VEHICLE_WIDTH_M / 2 - pv_y,
     })
     closing = -p.v_rel_mps
     ttc = p.gap_m / closing if closing > 0 else math.inf
