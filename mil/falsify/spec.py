@@ -5,7 +5,8 @@ over the run's signals (:data:`SIGNALS`), each optionally paired with the scenar
 criterion it mirrors (written into every generated scenario, so `mil run` judges a
 falsifying scenario by the same requirement), and optionally the search box (``bounds``).
 The property's robustness is the minimum of its formulas' robustness at t = 0 (rtamt's
-discrete-time semantics at the scenario step); negative means falsified.
+discrete-time semantics at the scenario step), each divided by the formula's ``scale`` so
+that margins in metres and in seconds compare; negative means falsified.
 The shipped default is ``mil/falsify/default_spec.yaml``.
 """
 from __future__ import annotations
@@ -53,6 +54,7 @@ class Formula:
     name: str
     stl: str
     criterion: dict[str, dict[str, float]] = field(default_factory=dict)
+    scale: float = 1.0  # robustness is divided by it (formulas in m and s become comparable)
 
 
 @dataclass
@@ -134,6 +136,12 @@ def _formulas(specs: object, file: str, problems: list[Problem]) -> list[Formula
                                     + ", ".join(KNOWN_CRITERIA)))
             crit = {}
         crit = {c: dict(v or {}) for c, v in crit.items()}
+        scale = entry.get("scale", 1.0)
+        if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not scale > 0 \
+                or not math.isfinite(scale):
+            problems.append(Problem(file, f"{where}.scale", f"is {scale!r}",
+                                    "a number > 0 (the formula's robustness is divided by it)"))
+            continue
         unknown = sorted({w for w in _IDENT.findall(stl)} - set(SIGNALS) - _KEYWORDS)
         if unknown:
             problems.append(Problem(file, f"{where}.stl", "uses unknown signal"
@@ -147,7 +155,7 @@ def _formulas(specs: object, file: str, problems: list[Problem]) -> list[Formula
             problems.append(Problem(file, f"{where}.stl", f"is not valid STL: {_short(exc)}",
                                     "rtamt STL, e.g. always (ttc >= 1.5)"))
             continue
-        out.append(Formula(str(fname), stl, crit))
+        out.append(Formula(str(fname), stl, crit, float(scale)))
     return out
 
 
@@ -207,7 +215,7 @@ def robustness(spec: Spec, signals: dict[str, np.ndarray], step_s: float,
     data.update({k: v.tolist() for k, v in signals.items() if k != "time"})
     out = {}
     for f, mon in zip(spec.formulas, mons, strict=True):
-        value = float(mon.evaluate(data)[0][1])
+        value = float(mon.evaluate(data)[0][1]) / f.scale
         out[f.name] = value if math.isfinite(value) else (math.inf if value > 0 else -math.inf)
     out[""] = min(out.values())
     return out
