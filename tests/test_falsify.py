@@ -228,3 +228,24 @@ def test_a_fully_fixed_box_is_one_simulation(tmp_path):
     r = falsify("mpc", spec=spec, budget=5, optimizer="cma", seed=0, workers=0,
                 write=False, fmu_dir=fmu_dir(), progress=False)
     assert len(r.evaluations) == 1 and r.evaluations[0]["params"] == CutinParams().as_dict()
+
+
+def test_referees_say_which_cutins_no_careful_driver_could_handle():
+    from mil.falsify.referee import R157Bound, SystemReferee, make_referee
+    from mil.falsify.spec import load_spec
+
+    crit = {"no_collision": {}}
+    hopeless = cutin_scenario(CutinParams(gap_m=1.0, v_rel_mps=-8.0, leader_present=0),
+                              "hopeless", crit)  # TTC 0.125 s < 8/12 + 0.35 s
+    easy = cutin_scenario(CutinParams(gap_m=25.0, v_rel_mps=1.0, leader_present=0),
+                          "easy", crit)
+    closing = cutin_scenario(CutinParams(gap_m=10.0, v_rel_mps=-5.0, a_pv_mps2=-2.0,
+                                         leader_present=0), "closing", crit)
+    assert R157Bound().unavoidable([hopeless, easy, closing]) == [True, False, False]
+    # a reference system through the FMU loop: the recorded "human" of a generated cut-in
+    # keeps its speed, so it hits a closing PV and not an opening one
+    spec = load_spec(None)
+    ref = SystemReferee("human", spec, workers=0, fmu_dir=fmu_dir())
+    assert ref.name == "human"
+    assert ref.unavoidable([closing, easy]) == [True, False]
+    assert make_referee("r157", spec).name == "r157"
