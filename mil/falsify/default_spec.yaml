@@ -8,7 +8,7 @@ schema: mil.spec/1
 name: cutin_safety
 description: >-
   No collision, TTC never below the 1.5 s critical threshold, and within 10 s of the lane
-  change the time gap is back at ISO 15622's minimum steady-state 0.8 s.
+  change the time gap is back at ISO 15622's minimum steady-state 0.8 s and stays there.
 specs:
   no_collision:
     stl: always (gap > 0)
@@ -19,7 +19,7 @@ specs:
     criterion: {min_ttc_s: {threshold: 1.5}}
     scale: 1.5
   time_gap_recovery:
-    stl: always ((lane_change >= 0.5) -> (eventually[0:10] (thw >= 0.8)))
+    stl: always ((lane_change >= 0.5) -> (eventually[0:10] (always (thw >= 0.8))))
     criterion: {time_gap_recovery_s: {threshold: 10.0, time_gap_s: 0.8}}
     scale: 0.8
 # bounds: {gap_m: [8, 28], ...}   # default: the 5-95 % spread of the extracted events

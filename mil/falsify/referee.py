@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from mil.criteria import R157_DECEL_MPS2, R157_DELAY_S
+from mil.criteria.avoidability import R157_DECEL_MPS2, R157_DELAY_S
 
 AUTO = "auto"
 R157 = "r157"
