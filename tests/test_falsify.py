@@ -249,3 +249,7 @@ def test_referees_say_which_cutins_no_careful_driver_could_handle():
     assert ref.name == "human"
     assert ref.unavoidable([closing, easy]) == [True, False]
     assert make_referee("r157", spec).name == "r157"
+    # UN R157's careful and competent human driver, shipped as the `cchd` system: the default
+    cchd = make_referee("auto", spec, workers=0, fmu_dir=fmu_dir())
+    assert cchd.name == "cchd"
+    assert cchd.unavoidable([hopeless, easy]) == [True, False]

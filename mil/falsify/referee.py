@@ -4,8 +4,8 @@ driver could not have met the property: such cut-ins are reported apart.
 Pluggable: anything with ``name`` and ``unavoidable(scenarios) -> list[bool]``.
 :func:`make_referee` picks one: a reference *system* (``SystemReferee``: the cut-in is
 unavoidable when that system, run through the same FMU loop, violates the property too;
-UN R157's careful and competent human driver, ``cchd``, when mil ships it), or
-``R157Bound``, the analytic cut-in bound of UN R157 §5.2.5.2.
+by default the shipped ``cchd``, UN R157's careful and competent human driver), or
+``R157Bound``, the analytic cut-in bound of UN R157 §5.2.5.2 (no simulation).
 """
 from __future__ import annotations
 
@@ -20,8 +20,8 @@ CCHD = "cchd"  # UN R157 Annex 4 Appendix 3's careful and competent human driver
 
 class R157Bound:
     """UN R157 §5.2.5.2: a cut-in needs no avoidance when its TTC at the lane change is at
-    most v_closing / (2 · 6 m/s²) + 0.35 s (the same bound as the `un_r157_avoidable`
-    criterion), here from the cut-in's parameters."""
+    most v_closing / (2 · 6 m/s²) + 0.35 s (the TTC test that the `un_r157_avoidable`
+    criterion reports beside its CCHD verdict), here from the cut-in's parameters."""
 
     name = R157
 
