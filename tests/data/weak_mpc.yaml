@@ -35,6 +35,6 @@ inputs:
   - {from: scenario.vehicles.leader.length_m, to: plant.leader_length_m, default: 4.5}
   - {from: scenario.pv_x_m, to: plant.pv_x_m}
   - {from: scenario.pv_v_mps, to: plant.pv_v_mps}
-  - {from: scenario.pv_in_lane, to: plant.pv_in_lane}
+  - {from: scenario.pv_acquired, to: plant.pv_in_lane}   # target acquisition: docs/running.md
   - {from: scenario.vehicles.pv.length_m, to: plant.pv_length_m}
   - {value: 0.0, to: "controller.a_ref_{k}", k: [1, 30]}   # unused without use_ref
