@@ -71,13 +71,15 @@ def test_replay_reads_back_the_recorded_positions(tmp_path):
     _, _, y_pv = read_polyline(replay, "PV")
     _, _, y_sv = read_polyline(replay, "Ego")
     assert y_sv == pytest.approx(np.full(len(y_sv), lane_centre_y(SV_LANE_ID)))
-    # the PV comes from the lane on the SV's left (y left-positive) and ends in the SV's
+    # the PV's lateral track is the recorded intrusion into the SV's lane: it comes from
+    # the lane on the SV's left (y left-positive), its centre on the marking at the lane
+    # change, and a metre of intrusion more is a metre nearer the SV's lane centre
     i_lc = int(round(sc.source.lane_change_time_s / sc.step_size_s))
-    assert y_pv[0] == pytest.approx(lane_centre_y(PV_FROM_LANE_ID), abs=0.05)
-    assert y_pv[-1] == pytest.approx(lane_centre_y(SV_LANE_ID), abs=0.05)
-    # at the recorded lane change (first in-lane frame) it crosses the lane boundary
     boundary = (lane_centre_y(SV_LANE_ID) + lane_centre_y(PV_FROM_LANE_ID)) / 2
-    assert y_pv[i_lc - 1] >= boundary - 0.1 and y_pv[i_lc + 1] <= boundary + 0.1
+    intrusion = tr["pv_intrusion_m"].to_numpy()
+    assert y_pv[i_lc] == pytest.approx(boundary, abs=1e-3)
+    np.testing.assert_allclose(y_pv - y_pv[i_lc], -(intrusion - intrusion[i_lc]), atol=1e-3)
+    assert y_pv[0] > boundary + 0.5 and y_pv[-1] < boundary - 0.5
 
 
 def test_parametric_variant_declares_parameters_and_triggers_at_the_recorded_gap(tmp_path):

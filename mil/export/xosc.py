@@ -15,8 +15,9 @@ mil reads a recording), so OpenSCENARIO world x = scenario x, and world y points
 (OpenSCENARIO is right-handed, z up). The road's right-hand lanes (ids -1, -2) carry the
 traffic: the SV's lane is -2 (the right one), the PV comes from -1 on its left. Lateral
 positions come from the trajectory's ``pv_y_m`` column where present (parametric cut-ins
-of `mil falsify`), else from a min-jerk lane change whose duration matches the recorded
-lateral speed (``cutin.lateral_speed_mps``): scenario files hold no lateral track.
+of `mil falsify`), else from its recorded ``pv_intrusion_m`` (how far the PV reaches into
+the SV's lane), else from a min-jerk lane change whose duration matches the recorded
+lateral speed (``cutin.lateral_speed_mps``).
 """
 from __future__ import annotations
 
@@ -44,6 +45,12 @@ def pv_lateral_m(scenario, lane_width_m: float = LANE_WIDTH_M) -> np.ndarray:
     if "pv_y_m" in traj.columns:
         return traj["pv_y_m"].to_numpy(dtype=float)
     t = traj["t_s"].to_numpy(dtype=float)
+    if "pv_intrusion_m" in traj.columns:
+        # intrusion = how far the PV's body reaches across the marking; its centre is on
+        # the marking at the lane change, so there the intrusion is half its width
+        intrusion = traj["pv_intrusion_m"].to_numpy(dtype=float)
+        half_width = float(np.interp(scenario.source.lane_change_time_s, t, intrusion))
+        return lane_width_m / 2 + half_width - intrusion
     duration = lc_duration_s(scenario, lane_width_m)
     t_lc = float(scenario.source.lane_change_time_s)
     return lane_width_m * (1.0 - _min_jerk((t - (t_lc - duration / 2)) / duration))
