@@ -116,16 +116,20 @@ def default_bounds() -> dict[str, tuple[float, float]]:
     """
     ev = pd.read_csv(EVENTS_CSV)
     q = functools.partial(_quantiles, ev)
-    lat_lo, lat_hi = q("lateral_speed_mps")
+    # a lateral speed of ~0 at the lane change is measurement noise, not an endless one
+    lat = ev["lateral_speed_mps"].to_numpy(dtype=float)
+    lat_lo, lat_hi = (float(v) for v in np.quantile(lat[lat > 0.1], [0.05, 0.95]))
+    t_lo, t_hi = PHYSICAL_LIMITS["lc_duration_s"]
     feats = pd.read_csv(FEATURES_CSV, usecols=["event_id", "k", "a_pv_mps2"])
     after = feats[(feats["k"] >= 0) & (feats["k"] <= round(3.0 / STEP_S))]
     a_pv = after.groupby("event_id")["a_pv_mps2"].agg(lambda a: a.iloc[int(np.abs(a).argmax())])
+    v_lo, v_hi = q("v_sv_mps")
     return {
-        "v_sv_mps": q("v_sv_mps"),
+        "v_sv_mps": (max(v_lo, PHYSICAL_LIMITS["v_sv_mps"][0]), v_hi),
         "v_rel_mps": q("v_rel_mps"),
         "gap_m": q("gap_at_cutin_m"),
-        "lc_duration_s": (_round(MIN_JERK_PEAK * LANE_WIDTH_M / lat_hi),
-                          _round(MIN_JERK_PEAK * LANE_WIDTH_M / lat_lo)),
+        "lc_duration_s": (_round(max(t_lo, MIN_JERK_PEAK * LANE_WIDTH_M / lat_hi)),
+                          _round(min(t_hi, MIN_JERK_PEAK * LANE_WIDTH_M / lat_lo))),
         "a_pv_mps2": (_round(float(np.quantile(a_pv, 0.05))),
                       _round(float(np.quantile(a_pv, 0.95)))),
         "leader_present": (0.0, 1.0),
