@@ -13,7 +13,8 @@ import warnings
 
 from mil.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, MilDeprecationWarning, MilError, printable
 
-COMMANDS = ("synth", "extract", "build", "run", "export-ssp", "train", "evaluate")
+COMMANDS = ("synth", "extract", "build", "run", "train", "evaluate", "falsify", "export-ssp",
+            "export-xosc")
 
 DESCRIPTION = """\
 Model-in-the-loop verification of adaptive cruise control under aggressive highway cut-ins.
@@ -25,6 +26,8 @@ The pipeline, one command a stage:
   mil run       simulate scenarios under systems of FMUs and write the verification report
   mil train     train the LSTM (or ANN) predictor and export its weights for the FMU
   mil evaluate  compare the predictors on held-out cut-ins
+  mil falsify   search parametric cut-ins for ones that break a system (STL robustness)
+  mil export-ssp / export-xosc   a system as SSP 1.0, scenarios as ASAM OpenSCENARIO
 
 Exit codes: 0 passed, 1 a requirement failed, 2 bad input, 3 a run errored,
 130 interrupted. `mil COMMAND --help` lists each command's options and their defaults."""

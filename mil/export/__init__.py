@@ -1,1 +1,2 @@
-"""Export of mil systems to other tools' formats (SSP 1.0: :mod:`mil.export.ssp`)."""
+"""Exports to other tools' formats: a system on a scenario as SSP 1.0 (:mod:`mil.export.ssp`),
+scenarios as ASAM OpenSCENARIO + OpenDRIVE (:mod:`mil.export.xosc`)."""
