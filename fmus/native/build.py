@@ -215,7 +215,7 @@ def build_description(root: ET.Element, c_files: list[str]) -> str:
 def _python_fmu(name: str, cache_dir: Path, predictor_resources: Path | None) -> Path:
     from fmus import build as python_build
 
-    spec = python_build.fmu_specs(predictor_resources)[name]
+    spec = python_build.fmu_sources(predictor_resources)[name]
     return python_build.build_fmu(spec, cache_dir).path
 
 
