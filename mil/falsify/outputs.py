@@ -25,15 +25,15 @@ def confirm_and_write(result, runner, referee, opts, workers, scheduler) -> None
     files = []
     for e in bad:
         sc = e["scenario"]
-        if not re.fullmatch(r"[a-z0-9_]+", sc.controller):
-            sc.controller = "mpc"
+        if not re.fullmatch(r"[a-z0-9_]+", sc.system):
+            sc.system = "mpc"
         files.append(write_scenario(sc, out / "scenarios" / f"{sc.name}.yaml"))
     if files:
         summary = verify([str(f) for f in files], systems=[runner.path], out_dir=out / "runs",
                          workers=workers, scheduler=scheduler, progress=False,
                          command=["mil", "run", str(out / "scenarios"), "--system",
                                   runner.path])
-        by_name = {r["scenario"]: r for r in summary.results}
+        by_name = {r.scenario: r.to_dict() for r in summary.results}
         verdicts = referee.unavoidable([e["scenario"] for e in bad])
         for e, unavoidable in zip(bad, verdicts, strict=True):
             name = e["scenario"].name

@@ -21,6 +21,13 @@ class SystemRunner:
     fmu_hashes: dict[str, str]
     cosim: object = field(repr=False, default=None)
 
+    @property
+    def system_sha256(self) -> str:
+        """SHA-256 of the system file (keys the workers' co-simulation cache)."""
+        import hashlib
+
+        return hashlib.sha256(self.text.encode("utf-8")).hexdigest()
+
     @classmethod
     def load(cls, system: str, fmu_dir: str | Path | None = None) -> SystemRunner:
         """Load and check a shipped or user system (ValidationError / InputError, exit 2)."""
@@ -43,8 +50,9 @@ class SystemRunner:
         out = []
         for k, sc in enumerate(scenarios):
             self.cosim.bind(sc)  # every scenario reference resolves (ValidationError if not)
-            out.append(Job(first_index + k, sc, scenario_hash(sc), self.name, self.path,
-                           self.text, dict(self.fmu_paths), dict(self.fmu_hashes)))
+            out.append(Job(first_index + k, sc, scenario_hash(sc), self.cosim.system,
+                           self.system_sha256, dict(self.cosim.interfaces),
+                           dict(self.fmu_paths), dict(self.fmu_hashes)))
         return out
 
     def run(self, scenarios: list, *, workers: int | None = None,
@@ -52,8 +60,9 @@ class SystemRunner:
         """Results in scenario order (and whether Ctrl-C stopped the batch)."""
         from mil.sim.pool import run_jobs
 
-        return run_jobs(self.jobs(scenarios, first_index), workers=workers,
-                        scheduler=scheduler, progress=False)
+        results, interrupted = run_jobs(self.jobs(scenarios, first_index), workers=workers,
+                                        scheduler=scheduler, progress=False)
+        return [r.to_dict() for r in results], interrupted
 
 
 def score(spec: Spec, result: dict, monitors: list | None = None) -> dict[str, float]:
