@@ -76,7 +76,8 @@ class NativeBuildResult:
     name: str
     path: Path
     rebuilt: bool
-    digest: str
+    digest: str  # content hash of the sources (the cache key)
+    sha256: str = ""  # SHA-256 of the .fmu file (what the report shows)
 
 
 def _fmi_header_dir() -> Path:
@@ -280,7 +281,7 @@ def build_native_fmu(name: str, out_dir: str | Path, force: bool = False,
     target, stamp = out / f"{name}.fmu", out / f"{name}.fmu.sha256"
     if not force and target.is_file() and stamp.is_file() \
             and stamp.read_text().strip() == digest:
-        return NativeBuildResult(name, target, False, digest)
+        return NativeBuildResult(name, target, False, digest, _file_sha256(target))
     guid = str(uuid.UUID(digest[:32]))
     with zipfile.ZipFile(python_fmu) as zf:
         root = native_model_description(zf.read("modelDescription.xml"), name, guid)
@@ -315,7 +316,11 @@ def build_native_fmu(name: str, out_dir: str | Path, force: bool = False,
                     zf.write(f, f.relative_to(stage).as_posix())
         os.replace(partial, target)
     stamp.write_text(digest + "\n")
-    return NativeBuildResult(name, target, True, digest)
+    return NativeBuildResult(name, target, True, digest, _file_sha256(target))
+
+
+def _file_sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def compile_binary(sources: Path, c_files: list[str], binary: Path) -> None:

@@ -47,11 +47,13 @@ def qp_structure(n: int) -> dict:
     """Sparsity of P (upper triangle of the core's structural H) and of OSQP's A, which is
     CasADi's [A; I] (the variable bounds are constraint rows, as CasADi passes them)."""
     core = controller_core.MpcController(controller_core.MpcParams(horizon_steps=n))
-    h_mask = controller_qp.hessian_dense(core.params, core._layout, True, True, structural=True) != 0
+    h_mask = controller_qp.hessian_dense(core.params, core._layout, True, True,
+                                        structural=True) != 0
     p_mask = np.triu(h_mask)
     a_dense = np.array(core._a.full())
     a_mask = np.vstack([a_dense != 0, np.eye(core.nz, dtype=bool)])
-    h_values = controller_qp.hessian_dense(core.params, core._layout, True, True)  # every structural entry is nonzero here
+    # every structural entry is nonzero in this mode
+    h_values = controller_qp.hessian_dense(core.params, core._layout, True, True)
     if np.any((h_values != 0) != h_mask):
         raise ValueError("the Hessian of mode (target, reference) misses structural entries")
     return {"core": core, "p": _csc(p_mask), "a": _csc(a_mask),
