@@ -27,7 +27,8 @@ The pipeline, one command a stage:
   mil train     train the LSTM (or ANN) predictor and export its weights for the FMU
   mil evaluate  compare the predictors on held-out cut-ins
   mil falsify   search parametric cut-ins for ones that break a system (STL robustness)
-  mil export-ssp / export-xosc   a system as SSP 1.0, scenarios as ASAM OpenSCENARIO
+  mil export-ssp   a system on a scenario as an SSP 1.0 archive (native FMUs)
+  mil export-xosc  scenarios as ASAM OpenSCENARIO (.xosc) with an OpenDRIVE road
 
 Exit codes: 0 passed, 1 a requirement failed, 2 bad input, 3 a run errored,
 130 interrupted. `mil COMMAND --help` lists each command's options and their defaults."""
