@@ -203,10 +203,23 @@ def _probe(result: str, argv: list[str]) -> int:
         rc = main(argv)
     except SystemExit as exc:
         rc = exc.code if isinstance(exc.code, int) else 2
-    peak_kb = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
-                  resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
+    peak_kb = max(_own_peak_kb(), resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
     Path(result).write_text(json.dumps({"rc": rc, "peak_mb": peak_kb / 1024}))
     return rc
+
+
+def _own_peak_kb() -> int:
+    """This process's peak RSS. getrusage's ru_maxrss survives execve, so it would report
+    the forking pytest process's size; /proc's VmHWM belongs to this image alone."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1])
+    except OSError:
+        pass
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 
 
 if __name__ == "__main__":
