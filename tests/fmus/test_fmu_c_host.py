@@ -4,53 +4,32 @@ pythonfmu FMU (docs/fmus.md)."""
 from __future__ import annotations
 
 import os
-import shutil
-import subprocess
 import sysconfig
-import zipfile
 from pathlib import Path
 
-import fmpy
 import numpy as np
 import pytest
-from fmpy import read_model_description
+from c_host_support import CC, compile_host, run_in_c_host
 
 from fmus.controller.controller_core import MpcController
 from fmus.plant.plant_core import Plant
 from fmus.predictor.predictor_core import LstmPredictor
 
-HERE = Path(__file__).parent
-CC = shutil.which("cc") or shutil.which("gcc")
 pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler")
 
 
 @pytest.fixture(scope="module")
 def host(tmp_path_factory) -> Path:
-    exe = tmp_path_factory.mktemp("c_host") / "fmu_host"
-    include = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([CC, "-O1", "-o", str(exe), str(HERE / "c_host" / "fmu_host.c"),
-                    f"-I{include}", "-ldl"], check=True)
-    return exe
+    return compile_host(tmp_path_factory.mktemp("c_host"))
 
 
 def _run(host, fmu, tmp_path, steps, args):
-    unzip = tmp_path / fmu.stem
-    with zipfile.ZipFile(fmu) as zf:
-        zf.extractall(unzip)
-    md = read_model_description(str(fmu))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    argv = [str(host), str(unzip), md.coSimulation.modelIdentifier, md.guid, str(steps), "0.04"]
-    for a in args:
-        kind, rest = a.split(":", 1)
-        name, _, value = rest.partition("=")
-        argv.append(f"{kind}:{vr[name]}" + (f"={value}" if value else ""))
+    """The FMU in the host with libpython preloaded and this venv on PYTHONPATH."""
     libpython = os.path.join(sysconfig.get_config_var("LIBDIR"),
                              sysconfig.get_config_var("LDLIBRARY"))
     env = dict(os.environ, LD_PRELOAD=libpython,
                PYTHONPATH=sysconfig.get_paths()["purelib"])
-    proc = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=120)
-    rows = np.array([[float(x) for x in line.split()] for line in proc.stdout.splitlines()])
-    return proc, rows
+    return run_in_c_host(host, fmu, tmp_path, steps, args, env=env, timeout=120)
 
 
 def test_plant_in_c_host(host, fmu_paths, tmp_path):

@@ -2,14 +2,14 @@
 with a clean environment, FMU state bit for bit, error statuses instead of fmi2Fatal."""
 from __future__ import annotations
 
-import shutil
-import subprocess
 import zipfile
 from pathlib import Path
 
+import c_host_support
 import fmpy
 import numpy as np
 import pytest
+from c_host_support import CC, compile_host
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
@@ -18,8 +18,6 @@ from test_fmu_state import CASES, _run
 
 from fmus.native.build import NATIVE_NAMES
 
-HERE = Path(__file__).parent
-CC = shutil.which("cc") or shutil.which("gcc")
 FMI_ERROR, FMI_DISCARD = 3, 2
 
 
@@ -62,29 +60,13 @@ def test_sources_inside_and_no_python_in_the_binary(native_fmu_paths, name):
 def host(tmp_path_factory) -> Path:
     if CC is None:
         pytest.skip("no C compiler")
-    exe = tmp_path_factory.mktemp("c_host") / "fmu_host"
-    include = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([CC, "-O1", "-o", str(exe), str(HERE / "c_host" / "fmu_host.c"),
-                    f"-I{include}", "-ldl"], check=True)
-    return exe
+    return compile_host(tmp_path_factory.mktemp("c_host"))
 
 
 def run_in_c_host(host, fmu, tmp_path, steps, args, step_size=0.04):
     """Run ``fmu`` in the C host with an empty environment (no PYTHONPATH, no preload)."""
-    unzip = tmp_path / fmu.stem
-    with zipfile.ZipFile(fmu) as zf:
-        zf.extractall(unzip)
-    md = read_model_description(str(fmu))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    argv = [str(host), str(unzip), md.coSimulation.modelIdentifier, md.guid, str(steps),
-            repr(step_size)]
-    for a in args:
-        kind, rest = a.split(":", 1)
-        var, _, value = rest.partition("=")
-        argv.append(f"{kind}:{vr[var]}" + (f"={value}" if value else ""))
-    proc = subprocess.run(argv, env={}, capture_output=True, text=True, timeout=60)
-    rows = np.array([[float(x) for x in line.split()] for line in proc.stdout.splitlines()])
-    return proc, rows
+    return c_host_support.run_in_c_host(host, fmu, tmp_path, steps, args, env={},
+                                        step_size=step_size)
 
 
 def test_native_plant_in_a_clean_c_host(host, native_fmu_paths, tmp_path):
