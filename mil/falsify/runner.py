@@ -48,10 +48,11 @@ class SystemRunner:
         from mil.sim.master import scenario_hash
 
         out = []
+        system_sha256 = self.system_sha256
         for k, sc in enumerate(scenarios):
             self.cosim.bind(sc)  # every scenario reference resolves (ValidationError if not)
             out.append(Job(first_index + k, sc, scenario_hash(sc), self.cosim.system,
-                           self.system_sha256, dict(self.cosim.interfaces),
+                           system_sha256, dict(self.cosim.interfaces),
                            dict(self.fmu_paths), dict(self.fmu_hashes)))
         return out
 
