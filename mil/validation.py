@@ -151,6 +151,19 @@ class Checker:
     def extend(self, problems: Iterable[Problem]) -> None:
         self.problems.extend(problems)
 
+    def rows_out_of_range(self, field: str, values: np.ndarray, lo: float, hi: float,
+                          message: str, *, already: np.ndarray | None = None,
+                          file: str | os.PathLike | None = None) -> None:
+        """One problem listing the CSV rows of ``values`` outside [lo, hi], the first
+        offending value shown; rows in ``already`` (reported by a sharper check, such as a
+        sign check) are left out, so that no row is reported twice."""
+        bad = (values < lo) | (values > hi)
+        if already is not None:
+            bad &= ~already
+        if bad.any():
+            self.add(field, f"{message} (e.g. {values[bad][0]:g})", f"[{lo:g}, {hi:g}]",
+                     line_list(np.flatnonzero(bad)), file=file)
+
     def __bool__(self) -> bool:  # "any problem so far?"
         return bool(self.problems)
 

@@ -543,3 +543,12 @@ def highd_cache_entry(folder: Path) -> Path:
     from mil.highd import cache as highd_cache
 
     return highd_cache.entry_path(highd_cache.file_stamps(highd.recording_files(folder, 1)))
+
+
+def test_a_non_positive_size_is_reported_once_and_an_oversized_one_by_the_range(bad):
+    folder, files = bad
+    _set_cells(files["tracks"], (0, "width", "-4.5"), (1, "width", "80"))
+    with pytest.raises(ValidationError) as info:
+        highd.read_recording(folder, 1, cache=False)
+    width = [p for p in info.value.problems if p.field in ("width", "width/height")]
+    assert [(p.field, p.rows) for p in width] == [("width/height", "line 2"), ("width", "line 3")]

@@ -165,13 +165,14 @@ def _validate_recording_meta(df: pd.DataFrame | None, path: Path, rid: int,
     return meta
 
 
-def _check_sizes(df: pd.DataFrame, name: str, ck: Checker) -> None:
-    """Vehicle sizes (both files carry them) must be positive."""
+def _check_sizes(df: pd.DataFrame, name: str, ck: Checker) -> np.ndarray:
+    """Vehicle sizes (both files carry them) must be positive; returns the rows that are not."""
     bad = (df["width"].to_numpy() <= 0) | (df["height"].to_numpy() <= 0)
     if bad.any():
         ck.add("width/height", "vehicle size not positive",
                "length (width) and width (height) > 0 m", line_list(np.flatnonzero(bad)),
                file=name)
+    return bad
 
 
 #: Physically plausible bounds of the tracks' values (highD: a ~420 m segment, speeds below
@@ -185,13 +186,11 @@ _TRACK_RANGES = {
 }
 
 
-def _check_ranges(df: pd.DataFrame, name: str, ck: Checker) -> None:
+def _check_ranges(df: pd.DataFrame, name: str, ck: Checker, bad_size: np.ndarray) -> None:
     for col, (lo, hi) in _TRACK_RANGES.items():
-        x = df[col].to_numpy()
-        bad = (x < lo) | (x > hi)
-        if bad.any():
-            ck.add(col, f"value out of the plausible range (e.g. {x[bad][0]:g})",
-                   f"[{lo:g}, {hi:g}]", line_list(np.flatnonzero(bad)), file=name)
+        ck.rows_out_of_range(col, df[col].to_numpy(), lo, hi,
+                             "value out of the plausible range", file=name,
+                             already=bad_size if col in ("width", "height") else None)
 
 
 def _validate_tracks_meta(df: pd.DataFrame | None, path: Path,
@@ -247,8 +246,7 @@ def _validate_tracks(df: pd.DataFrame | None, path: Path,
                f"frame gap within a track (vehicle {int(ids[first + 1])} jumps "
                f"from frame {int(frame[first])} to {int(frame[first + 1])})",
                "consecutive frames per vehicle", line_list(np.sort(rows[1:][gap])), file=name)
-    _check_sizes(df, name, ck)
-    _check_ranges(df, name, ck)
+    _check_ranges(df, name, ck, _check_sizes(df, name, ck))
     # Neighbours must be vehicles present in the same frame (highD semantics).
     frames_raw = df["frame"].to_numpy()
     present = _presence_test(ids, frame, contiguous=not (dup.any() or gap.any()))

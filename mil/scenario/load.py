@@ -308,15 +308,6 @@ def check_trajectory(df: pd.DataFrame, tck: Checker, step_size_s: float | None,
     return df if len(tck.problems) == n_before else None
 
 
-def _out_of(df: pd.DataFrame, columns, lo: float, hi: float, tck: Checker, what: str) -> None:
-    for c in columns:
-        x = df[c].to_numpy()
-        bad = (x < lo) | (x > hi)
-        if bad.any():
-            tck.add(c, f"has {what} out of range (e.g. {x[bad][0]:g})", f"[{lo:g}, {hi:g}]",
-                    line_list(np.flatnonzero(bad)))
-
-
 def _check_values(df: pd.DataFrame, tck: Checker, step_size_s: float | None,
                   duration_s: float | None, has_leader: bool) -> None:
     for c in _IN_LANE_COLUMNS:
@@ -325,13 +316,17 @@ def _check_values(df: pd.DataFrame, tck: Checker, step_size_s: float | None,
             tck.add(c, "has values other than 0 and 1", "0 or 1",
                     line_list(np.flatnonzero(bad.to_numpy())))
     for c in _SPEED_COLUMNS:
-        bad = df[c] < 0
-        if bad.any():
+        negative = df[c].to_numpy() < 0
+        if negative.any():
             tck.add(c, "has negative speeds", "speeds >= 0 m/s along travel",
-                    line_list(np.flatnonzero(bad.to_numpy())))
-    _out_of(df, _SPEED_COLUMNS, 0.0, _SPEED_RANGE_MPS[1], tck, "speeds [m/s]")
-    _out_of(df, _POSITION_COLUMNS, *_POSITION_RANGE_M, tck, "positions [m]")
-    _out_of(df, ("sv_a_mps2",), *_ACCEL_RANGE_MPS2, tck, "accelerations [m/s^2]")
+                    line_list(np.flatnonzero(negative)))
+        tck.rows_out_of_range(c, df[c].to_numpy(), 0.0, _SPEED_RANGE_MPS[1],
+                              "has speeds [m/s] out of range", already=negative)
+    for c in _POSITION_COLUMNS:
+        tck.rows_out_of_range(c, df[c].to_numpy(), *_POSITION_RANGE_M,
+                              "has positions [m] out of range")
+    tck.rows_out_of_range("sv_a_mps2", df["sv_a_mps2"].to_numpy(), *_ACCEL_RANGE_MPS2,
+                          "has accelerations [m/s^2] out of range")
     if not has_leader and (df["leader_in_lane"] != 0).any():
         tck.add("leader_in_lane", "is 1 although vehicles.leader is null",
                 "0 everywhere when there is no leader",
