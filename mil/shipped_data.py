@@ -75,8 +75,9 @@ def _synth_in_parallel(out: Path, calls: list[list[str]], jobs: int = 6) -> None
         while len([p for p in running if p.poll() is None]) >= jobs:
             running[[p.poll() is None for p in running].index(True)].wait()
         running.append(subprocess.Popen([sys.executable, "-c", script, str(side), *args]))
-    if any(p.wait() != 0 for p in running):
-        raise SystemExit("mil synth failed")
+    failed = [args for p, args in zip(running, calls, strict=True) if p.wait() != 0]
+    if failed:  # every call waited for: none is left writing into the folder being removed
+        raise SystemExit("mil synth failed: " + "; ".join(" ".join(a) for a in failed))
     out.mkdir(parents=True, exist_ok=True)
     for name in ("injected_cutins.csv", "injected_cutins_rejected.csv"):
         parts = [pd.read_csv(side / name) for side in sides]

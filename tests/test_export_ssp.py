@@ -121,3 +121,16 @@ def test_export_ssp_bad_input(tmp_path, capsys):
     assert main(["export-ssp", str(SCENARIO), "--system", "mpc",
                  "--out", str(tmp_path / "x.zip")]) == EXIT_BAD_INPUT
     assert "--out" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["export-ssp", "run"])
+def test_fmus_option_names_a_missing_or_empty_folder(tmp_path, capsys, command):
+    """`--fmus DIR` is read the same way by `mil run` and `mil export-ssp`."""
+    args = ([str(SCENARIO), "--system", "mpc"]
+            + (["--out", str(tmp_path / "x.ssp")] if command == "export-ssp"
+               else ["--out", str(tmp_path / "report")]))
+    assert main([command, *args, "--fmus", str(tmp_path / "absent")]) == EXIT_BAD_INPUT
+    assert "absent: --fmus: not a folder" in capsys.readouterr().err
+    (tmp_path / "empty").mkdir()
+    assert main([command, *args, "--fmus", str(tmp_path / "empty")]) == EXIT_BAD_INPUT
+    assert "no .fmu files in this folder" in capsys.readouterr().err

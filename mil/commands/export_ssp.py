@@ -19,17 +19,11 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from pathlib import Path
-
+    from mil.commands import prebuilt_fmus
     from mil.errors import InputError
     from mil.export.ssp import export_ssp
 
-    fmu_paths = None
-    if args.fmus:
-        folder = Path(args.fmus)
-        fmu_paths = {p.stem: p for p in sorted(folder.glob("*.fmu"))}
-        if not fmu_paths:
-            raise InputError("no .fmu files in this folder", file=str(folder), field="--fmus")
+    fmu_paths = prebuilt_fmus(args.fmus)
     if not args.out.endswith(".ssp"):
         raise InputError(f"{args.out!r} does not end in .ssp", field="--out")
     out = export_ssp(args.scenario, args.system, args.out, fmu_paths=fmu_paths,

@@ -2,8 +2,8 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
+from mil.commands import prebuilt_fmus
 from mil.errors import InputError, printable
 
 HELP = "run scenarios through the FMU closed loop and write HTML/JUnit/JSON reports"
@@ -48,14 +48,7 @@ def run(args) -> int:
 
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"must be ≥ 1, got {args.jobs}", field="-j")
-    fmu_paths = None
-    if args.fmus:
-        folder = Path(args.fmus)
-        if not folder.is_dir():
-            raise InputError("not a folder", file=str(folder), field="--fmus")
-        fmu_paths = {p.stem: p for p in sorted(folder.glob("*.fmu"))}
-        if not fmu_paths:
-            raise InputError("no .fmu files in this folder", file=str(folder), field="--fmus")
+    fmu_paths = prebuilt_fmus(args.fmus)
     summary = verify(
         args.patterns,
         systems=args.system,
