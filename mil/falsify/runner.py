@@ -57,10 +57,10 @@ class SystemRunner:
         return [r.to_dict() for r in results], interrupted
 
 
-def score(spec: Spec, result: dict, monitors: list | None = None) -> dict[str, float]:
+def score(spec: Spec, result: dict) -> dict[str, float]:
     """Robustness of one run (formula -> value, "" the property); NaN for a run in error."""
     if result["status"] == ERROR or not result.get("series"):
         return {**{f.name: math.nan for f in spec.formulas}, "": math.nan}
     step = float(result["step_size_s"])
     return robustness(spec, stl_signals(result["series"], result["lane_change_time_s"]),
-                      step, monitors)
+                      step)

@@ -118,7 +118,6 @@ def _search(result: Falsification, runner: SystemRunner, opts: GeneratorOptions,
     batch = 1 if workers == 0 else max(8, 2 * (workers or default_workers()))
     opt = make_optimizer(result.optimizer if dim else "random", dim, result.seed, batch,
                          len(prop.formulas))
-    monitors = prop.monitors(0.04)
     t0 = time.perf_counter()
     bar = tqdm(total=result.budget, unit="sim", disable=not progress, dynamic_ncols=True)
     try:
@@ -137,7 +136,7 @@ def _search(result: Falsification, runner: SystemRunner, opts: GeneratorOptions,
             values, per_formula = [], []
             for i, (u, p, sc) in enumerate(zip(units, params, scenarios, strict=True)):
                 r = by_index.get(k0 + i)
-                rob = score(prop, r, monitors) if r else {"": math.nan}
+                rob = score(prop, r) if r else {"": math.nan}
                 values.append(rob[""])
                 per_formula.append([rob.get(f.name, math.nan) for f in prop.formulas])
                 result.evaluations.append({

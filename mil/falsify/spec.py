@@ -66,6 +66,7 @@ class Spec:
     formulas: list[Formula]
     bounds: dict
     path: Path | None = None
+    _monitors: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def criteria(self) -> dict[str, dict[str, float]]:
@@ -74,8 +75,15 @@ class Spec:
             out.update(f.criterion)
         return out or {"no_collision": {}}
 
+    def __getstate__(self) -> dict:  # parsed monitors stay in their process
+        return {**self.__dict__, "_monitors": {}}
+
     def monitors(self, step_s: float) -> list:
-        return [_monitor(f.stl, step_s) for f in self.formulas]
+        """The formulas' parsed rtamt monitors for a sample period, parsed once per period
+        (parsing costs milliseconds; offline evaluation keeps no state between runs)."""
+        if step_s not in self._monitors:
+            self._monitors[step_s] = [_monitor(f.stl, step_s) for f in self.formulas]
+        return self._monitors[step_s]
 
 
 def load_spec(path: str | Path | None = None) -> Spec:
@@ -205,10 +213,9 @@ def stl_signals(series: dict, lane_change_time_s: float) -> dict[str, np.ndarray
     return out
 
 
-def robustness(spec: Spec, signals: dict[str, np.ndarray], step_s: float,
-               monitors: list | None = None) -> dict[str, float]:
+def robustness(spec: Spec, signals: dict[str, np.ndarray], step_s: float) -> dict[str, float]:
     """Robustness at t = 0 of each formula (name -> value) and of the property (key "")."""
-    mons = monitors or spec.monitors(step_s)
+    mons = spec.monitors(step_s)
     t = signals["time"]
     # rtamt's discrete-time time stamps are sample indices times the period
     data = {"time": list(np.arange(len(t)) * step_s)}
