@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from lxml import etree
@@ -428,3 +429,23 @@ def test_every_result_has_one_shape(tmp_path, fmu_dir):
     assert failed["status"] == "ERROR" and failed["message"] == "worker died"
     assert [v["message"] for v in failed["verdicts"]] == \
         ["not judged: worker died"] * len(done["verdicts"])
+
+
+def test_standstill_noise_in_a_measured_trajectory_runs_under_every_system(tmp_path, fmu_dir):
+    """A queue at a standstill, its speeds with the noise of measured tracks (real highD reads
+    down to about -0.09 m/s): the scenario loads and every shipped system simulates it."""
+    from mil.scenario import load_scenario, write_scenario
+
+    path = make_cutin(tmp_path, "cutin_queue", gap_at_lc_m=8.0, v_sv_mps=0.0, v_pv_mps=0.0)
+    sc = load_scenario(path)
+    rng = np.random.default_rng(0)
+    for col in ("sv_v_mps", "pv_v_mps", "leader_v_mps"):
+        sc.trajectory[col] = rng.uniform(-0.09, 0.09, len(sc.trajectory))
+    write_scenario(sc, path)
+    out = tmp_path / "report"
+    systems = systems_available()
+    code = main(["run", str(path), *[a for s in systems for a in ("--system", s)],
+                 "--out", str(out), "-j", "1", "--fmus", str(fmu_dir), "--no-progress"])
+    assert code in (EXIT_OK, EXIT_FAIL)
+    statuses = {r["system"]: r["status"] for r in results(out)["results"]}
+    assert set(statuses) == set(systems) and "ERROR" not in statuses.values(), statuses

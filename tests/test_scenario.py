@@ -283,11 +283,13 @@ def test_mil_prints_the_deprecation_as_one_warning_line(good: Path, tmp_path: Pa
 
 def test_a_negative_speed_is_reported_once_and_a_huge_one_by_the_range(good: Path):
     def change(df):
+        df["sv_v_mps"] = df["sv_v_mps"].astype(float)
+        df.loc[2, "sv_v_mps"] = -0.09  # standstill noise of a measured track: accepted
         df.loc[4, "sv_v_mps"] = -3.0
         df.loc[6, "sv_v_mps"] = 500.0
         return df
     with pytest.raises(ValidationError) as info:
         load_scenario(edit_csv(good, change))
     speed = [(p.message, p.rows) for p in info.value.problems if p.field == "sv_v_mps"]
-    assert speed == [("has negative speeds", "line 6"),
+    assert speed == [("has negative speeds", "line 6"),  # -0.09 on line 4 is not listed
                      ("has speeds [m/s] out of range (e.g. 500)", "line 8")]

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from fmus.plant.plant_core import SPEED_TOLERANCE_MPS
 from mil.criteria import SEVERITIES, SEVERITY_KEY
 from mil.errors import MilDeprecationWarning, Problem, ValidationError, printable
 from mil.scenario.model import (
@@ -50,7 +51,9 @@ from mil.validation import (
 #: Physically plausible ranges of the trajectory columns (a highD segment is ~420 m long;
 #: synthetic recordings a few km; no road vehicle exceeds 100 m/s or 30 m/s^2).
 _POSITION_RANGE_M = (-1e5, 1e5)
-_SPEED_RANGE_MPS = (0.0, 100.0)
+#: Speeds down to -SPEED_TOLERANCE_MPS are standstill noise of measured tracks (real highD
+#: reads down to about -0.09 m/s), accepted as the FMUs accept them; lower is impossible.
+_SPEED_RANGE_MPS = (-SPEED_TOLERANCE_MPS, 100.0)
 _ACCEL_RANGE_MPS2 = (-30.0, 30.0)
 _POSITION_COLUMNS = ("leader_x_m", "pv_x_m", "sv_x_m")
 #: cutin metrics are informative numbers (inf allowed: no closing speed); bounded all the same.
@@ -316,11 +319,12 @@ def _check_values(df: pd.DataFrame, tck: Checker, step_size_s: float | None,
             tck.add(c, "has values other than 0 and 1", "0 or 1",
                     line_list(np.flatnonzero(bad.to_numpy())))
     for c in _SPEED_COLUMNS:
-        negative = df[c].to_numpy() < 0
+        negative = df[c].to_numpy() < _SPEED_RANGE_MPS[0]
         if negative.any():
-            tck.add(c, "has negative speeds", "speeds >= 0 m/s along travel",
-                    line_list(np.flatnonzero(negative)))
-        tck.rows_out_of_range(c, df[c].to_numpy(), 0.0, _SPEED_RANGE_MPS[1],
+            tck.add(c, "has negative speeds",
+                    f"speeds >= 0 m/s along travel (standstill noise down to "
+                    f"-{SPEED_TOLERANCE_MPS:g} m/s is accepted)", line_list(np.flatnonzero(negative)))
+        tck.rows_out_of_range(c, df[c].to_numpy(), *_SPEED_RANGE_MPS,
                               "has speeds [m/s] out of range", already=negative)
     for c in _POSITION_COLUMNS:
         tck.rows_out_of_range(c, df[c].to_numpy(), *_POSITION_RANGE_M,
