@@ -6,10 +6,13 @@ through a first-order lag a' = (u - a) / tau (MathWorks' ACC example: G(s) = 1/(
 the target is assumed to keep its speed over the horizon. The model is discretised exactly
 (zero-order hold, matrix exponential) at the MPC step ``ts_s``.
 
-The QP is built once, sparse and uncondensed (states, inputs and slacks are all decision
-variables), and solved by OSQP through CasADi's ``conic`` interface with constant sparsity;
-per call only vectors change (initial state, bounds, linear cost), and the previous
-solution warm-starts the next one. The MPC runs on its own grid (default 0.1 s x 30 = 3 s)
+The QP (``controller_qp.py``) is defined sparse (states, inputs and slacks as decision
+variables) and solved condensed: the states eliminated with the exact model, the slacks'
+L1 penalties turned into bounds on the multipliers, a strictly convex QP in the N commands
+built once per mode. It is solved exactly by a primal active-set method on its dual
+(``controller_active_set.py``), warm-started from the previous solve's active set; per call
+only vectors change (initial state, first command's bounds, linear cost). The native
+controller runs the same algorithm in C. The MPC runs on its own grid (default 0.1 s x 30 = 3 s)
 and, like a discrete controller block, executes on its own sample clock: a new QP is solved
 at the first call at or after each sample instant k * sample_period_s (default 0.1 s, the
 hold its prediction model assumes, as MathWorks' MPC block at Ts 0.1 s) and the command is
@@ -37,17 +40,18 @@ import math
 import time
 from dataclasses import dataclass, fields, replace
 
-import casadi as ca
 import numpy as np
 
 if __package__:  # in the source tree (fmus.controller.controller_core): from the package
+    from . import controller_active_set as active_set
     from . import controller_qp as qp
-else:  # a flat module inside the FMU, staged beside this one by fmus/build.py
+else:  # flat modules inside the FMU, staged beside this one by fmus/build.py
+    import controller_active_set as active_set
     import controller_qp as qp
 
 #: ``MpcResult.status`` values (also the controller FMU's ``solver_status``).
 STATUS_SOLVED = 0
-STATUS_INACCURATE = 1  # OSQP "solved inaccurate" / iteration limit with a usable solution
+STATUS_INACCURATE = 1  # iteration limit reached, hard constraints met to INACCURATE_TOL
 STATUS_FAILED = 2  # no usable solution: the fallback (maximum braking) was applied
 
 N_STATES = qp.N_STATES
@@ -89,9 +93,11 @@ class MpcParams:
     # far targets must not pull the SV beyond its set speed, and the large spacing errors
     # would dominate (and slow down) the QP. Conservative: the plan assumes a closer target.
     max_spacing_error_m: float = 20.0  # [m]
-    max_iter: int = 4000  # OSQP iteration limit
-    eps_abs: float = 1e-4  # OSQP absolute tolerance
-    eps_rel: float = 1e-4  # OSQP relative tolerance
+    max_iter: int = 4000  # iteration limit of the active-set solver (a solve takes ~1-60)
+    # Tolerances of the KKT check that labels a solution "solved" (classify); the solver
+    # itself is exact to rounding.
+    eps_abs: float = 1e-4  # absolute tolerance
+    eps_rel: float = 1e-4  # relative tolerance
 
     def validate(self) -> None:
         """Raise ValueError naming every field that is out of range."""
@@ -117,6 +123,8 @@ class MpcParams:
             problems.append(f"horizon_steps={self.horizon_steps!r} must be an integer in 1..200")
         if int(self.max_iter) != self.max_iter or self.max_iter < 1:
             problems.append(f"max_iter={self.max_iter!r} must be a positive integer")
+        if not self.w_accel + self.w_jerk > 0:
+            problems.append("need w_accel > 0 or w_jerk > 0 (the QP must be strictly convex)")
         if not self.a_min_mps2 < 0 < self.a_max_mps2:
             problems.append(f"need a_min_mps2 < 0 < a_max_mps2, got {self.a_min_mps2!r}, "
                             f"{self.a_max_mps2!r}")
@@ -135,7 +143,7 @@ class MpcResult:
 
 
 class MpcController:
-    """Receding-horizon ACC controller; one QP per :meth:`step`."""
+    """Receding-horizon ACC controller; one QP per :meth:`step` at each sample instant."""
 
     def __init__(self, params: MpcParams | None = None):
         self.params = MpcParams() if params is None else params
@@ -143,135 +151,52 @@ class MpcController:
         self._build()
         self.reset()
 
-    # -- structure, built once -------------------------------------------------------------
+    # -- structure, built once per mode ----------------------------------------------------
     def _build(self) -> None:
-        p = self.params
-        n = int(p.horizon_steps)
-        self.n = n
-        lay = self._layout = qp.Layout(n)
-        self._ix, self._iu, self._is, self._ir = lay.ix, lay.iu, lay.is_, lay.ir
-        nz = self.nz = lay.nz
-        ad, bd = qp.discretize(p.tau_s, p.ts_s)
-        self._ad = ad
-        con = qp.constraints(lay, ad, bd, p.safe_time_gap_s)
-        self._n_dyn, self._row_jerk = con.n_dyn, con.row_jerk
-        self._row_safety, self._row_speed = con.row_safety, con.row_speed
-        row = self.n_con = con.a_dense.shape[0]
-        self._a = ca.sparsify(ca.DM(con.a_dense))
+        self.n = int(self.params.horizon_steps)
+        self._rows = qp.Rows(self.n)
+        self.m = self._rows.m
+        self._qps: dict[tuple[bool, bool], qp.Condensed] = {}
+        self._qp(True, False)  # checks that the QP is strictly convex
 
-        self._lba_base = np.full(row, -np.inf)
-        self._uba_base = np.full(row, np.inf)
-        self._lba_base[: self._n_dyn] = 0.0
-        self._uba_base[: self._n_dyn] = 0.0
-        dj = p.jerk_max_mps3 * p.ts_s
-        self._lba_base[self._row_jerk: self._row_safety] = -dj
-        self._uba_base[self._row_jerk: self._row_safety] = dj
-        self._uba_base[self._row_speed:] = p.v_set_mps
-
-        self._lbx = np.full(nz, -np.inf)
-        self._ubx = np.full(nz, np.inf)
-        self._lbx[self._iu: self._is] = p.a_min_mps2
-        self._ubx[self._iu: self._is] = p.a_max_mps2
-        self._lbx[self._is:] = 0.0
-
-        self._h_cache: dict[tuple[bool, bool], ca.DM] = {}
-        self._g_cache: dict[bool, np.ndarray] = {}
-        self._hessian(True, True)  # fixes the sparsity pattern shared by every mode
-        self._a_coo = qp.coo(self._a)  # for the KKT residual check
-        self._build_solver()
-
-    def _build_solver(self) -> None:
-        p, nz, row = self.params, self.nz, self.n_con
-        opts = {
-            "osqp": {"verbose": False, "eps_abs": p.eps_abs, "eps_rel": p.eps_rel,
-                     "max_iter": int(p.max_iter), "polish": False},
-            "warm_start_primal": True,
-            "warm_start_dual": True,
-            "error_on_fail": False,
-        }
-        self._solver = ca.conic("acc_mpc", "osqp", {"h": self._h_sp,
-                                                    "a": self._a.sparsity()}, opts)
-        # One packed numeric input and output, evaluated through CasADi's zero-copy buffer
-        # API: converting nine numpy vectors to DM on every call costs more than the solve.
-        sizes = [nz, nz, nz, nz, nz, row, row, row]  # g lbx ubx x0 lam_x0 lba uba lam_a0
-        offsets = np.concatenate([[0], np.cumsum(sizes)])
-        self._arg = np.zeros(int(offsets[-1]))
-        views = [self._arg[offsets[i]: offsets[i + 1]] for i in range(len(sizes))]
-        (self._g_in, self._lbx_in, self._ubx_in, self._x0_in, self._lam_x0_in,
-         self._lba_in, self._uba_in, self._lam_a0_in) = views
-        self._offsets = offsets
-        self._res = np.zeros(2 * nz + row)
-        self._buffers: dict[tuple[bool, bool], tuple] = {}
+    def _qp(self, has_target: bool, use_ref: bool) -> qp.Condensed:
+        """The condensed QP of a mode (built on first use, about 2 ms)."""
+        key = (has_target, use_ref)
+        if key not in self._qps:
+            self._qps[key] = qp.condense(self.params, has_target, use_ref)
+        return self._qps[key]
 
     def update(self, **changes) -> None:
         """Change settings while running (a driver's set speed or time gap, say): the QP is
-        rebuilt (tens of ms), the warm start and the last command are kept."""
+        rebuilt (a few ms), the warm start and the last command are kept."""
         params = replace(self.params, **changes)
         params.validate()
         state = self.get_state()
-        prepared = {use_ref for _, use_ref in getattr(self, "_buffers", {})}
+        prepared = set(self._qps)
         self.params = params
         self._build()
-        if state["z"].shape == (self.nz,):
+        if state["y"].shape == (self.m,):
             self.set_state(state)
         else:  # new horizon: no warm start, the command and the sample clock kept
             kept = {"clock": state["clock"], "u_prev": state["u_prev"]}
             self.reset()
             self.set_state({**self.get_state(), **kept})
-        for use_ref in prepared:
-            self.prepare(use_ref)
+        for has_target, use_ref in prepared:
+            self._qp(has_target, use_ref)
 
     def prepare(self, use_ref: bool = False) -> None:
-        """Build the solver calls of both target modes now (about 7 ms each), so that the
-        first step after a cut-in does not pay for it; otherwise they are built on first use."""
+        """Build the QPs of both target modes now, so that the first step after a cut-in
+        does not pay for it; otherwise they are built on first use."""
         for has_target in (True, False):
-            self._solve_function(has_target, use_ref)
-
-    def _solve_function(self, has_target: bool, use_ref: bool):
-        """Buffered solver call for a mode (H is constant per mode, A for all)."""
-        key = (has_target, use_ref)
-        if key not in self._buffers:
-            o = self._offsets
-            packed = ca.MX.sym("packed", self._arg.size)
-            part = [packed[int(o[i]): int(o[i + 1])] for i in range(len(o) - 1)]
-            out = self._solver(h=self._hessian(has_target, use_ref), a=self._a, g=part[0],
-                               lbx=part[1], ubx=part[2], x0=part[3], lam_x0=part[4],
-                               lba=part[5], uba=part[6], lam_a0=part[7])
-            fn = ca.Function(f"acc_mpc_{int(has_target)}{int(use_ref)}", [packed],
-                             [ca.vertcat(out["x"], out["lam_x"], out["lam_a"])])
-            buf, trigger = fn.buffer()
-            buf.set_arg(0, memoryview(self._arg))
-            buf.set_res(0, memoryview(self._res))
-            self._buffers[key] = (fn, buf, trigger, qp.coo(self._hessian(has_target, use_ref)))
-        return self._buffers[key]
-
-    def _hessian(self, has_target: bool, use_ref: bool) -> ca.DM:
-        """H of the cost 0.5 z'Hz + g'z for a mode, on one fixed sparsity pattern."""
-        key = (has_target, use_ref)
-        if key not in self._h_cache:
-            if not hasattr(self, "_h_sp"):
-                # structural pattern: every entry any mode (and any weight) can fill
-                mask = qp.hessian_dense(self.params, self._layout, True, True, structural=True) != 0
-                cols, rows = np.nonzero(mask.T)  # column-major, as CasADi stores nonzeros
-                self._h_entries = (rows, cols)
-                self._h_sp = ca.Sparsity.triplet(self.nz, self.nz, rows.tolist(), cols.tolist())
-            h = qp.hessian_dense(self.params, self._layout, has_target, use_ref)
-            rows, cols = self._h_entries
-            self._h_cache[key] = ca.DM(self._h_sp, h[rows, cols].tolist())
-        return self._h_cache[key]
-
-    def _linear_cost(self, has_target: bool) -> np.ndarray:
-        """Constant part of the linear cost for a mode (cached)."""
-        if has_target not in self._g_cache:
-            self._g_cache[has_target] = qp.linear_cost(self.params, self._layout, has_target)
-        return self._g_cache[has_target]
+            self._qp(has_target, use_ref)
 
     # -- state ------------------------------------------------------------------------------
     def reset(self) -> None:
         """Forget the warm start and the last command (start of a new run)."""
-        self._z = np.zeros(self.nz)
-        self._lam_a = np.zeros(self.n_con)
-        self._lam_x = np.zeros(self.nz)
+        self._cold_start()
+        self._u = np.zeros(self.n)  # the last plan's commands
+        self._x0 = np.zeros(N_STATES)  # the state it was planned from
+        self._slack = np.zeros(self.m)  # its rows' slack b - A u
         self._u_prev = 0.0
         self._started = False  # a command exists (a first solve happened)
         self._clock_s = 0.0  # time of this call on the sample clock
@@ -280,12 +205,15 @@ class MpcController:
         self._last_status = STATUS_SOLVED
         self._last_fallback = False
 
+    def _cold_start(self) -> None:
+        self._y = np.zeros(self.m)  # the rows' multipliers (warm start)
+        self._free = np.zeros(self.m, dtype=bool)  # the active set's free rows (warm start)
+
     def get_state(self) -> dict[str, np.ndarray]:
         """Copy of everything :meth:`step` depends on besides its arguments."""
         return {
-            "z": self._z.copy(),
-            "lam_a": self._lam_a.copy(),
-            "lam_x": self._lam_x.copy(),
+            "u": self._u.copy(), "x0": self._x0.copy(), "slack": self._slack.copy(),
+            "y": self._y.copy(), "free": self._free.astype(float),
             "u_prev": np.array(self._u_prev),
             "clock": np.array([self._started, self._clock_s, self._next_sample_s,
                                self._solved_at_s, self._last_status, self._last_fallback],
@@ -294,12 +222,16 @@ class MpcController:
 
     def set_state(self, state: dict[str, np.ndarray]) -> None:
         """Restore what :meth:`get_state` returned (the horizon must match)."""
-        z = np.asarray(state["z"], dtype=float)
-        if z.shape != (self.nz,):
-            raise ValueError(f"MPC state 'z' has shape {z.shape}, expected ({self.nz},)")
-        self._z = z.copy()
-        self._lam_a = np.asarray(state["lam_a"], dtype=float).copy()
-        self._lam_x = np.asarray(state["lam_x"], dtype=float).copy()
+        shapes = {"u": (self.n,), "x0": (N_STATES,), "slack": (self.m,), "y": (self.m,),
+                  "free": (self.m,)}
+        arrays = {k: np.asarray(state[k], dtype=float) for k in shapes}
+        for k, shape in shapes.items():
+            if arrays[k].shape != shape:
+                raise ValueError(f"MPC state {k!r} has shape {arrays[k].shape}, "
+                                 f"expected {shape}")
+        self._u, self._x0, self._slack = arrays["u"].copy(), arrays["x0"].copy(), \
+            arrays["slack"].copy()
+        self._y, self._free = arrays["y"].copy(), arrays["free"] != 0
         self._u_prev = float(state["u_prev"])
         started, clock, next_sample, solved_at, status, fallback = np.asarray(state["clock"],
                                                                               dtype=float)
@@ -356,13 +288,14 @@ class MpcController:
             gap_m = min(gap_m, p.standstill_m + p.time_gap_s * max(v_mps, 0.0)
                         + p.max_spacing_error_m)
         x0 = np.array([gap_m, v_rel_mps, v_mps, a_mps2], dtype=float)
-        lo, hi = self._load_qp(x0, bool(has_target), a_ref, dt)
-        _fn, _buf, trigger, h_coo = self._solve_function(bool(has_target), use_ref)
-
+        c = self._qp(bool(has_target), use_ref)
+        g, b, lo, hi = self._vectors(c, x0, a_ref, dt)
         t0 = time.perf_counter()
-        trigger()
+        u_free = -_cholesky_solve(c.h_chol, g)
+        sol = active_set.solve(c.a, c.k, u_free, b, c.y_ub, c.present, self._y, self._free,
+                               int(p.max_iter))
         solve_time_s = time.perf_counter() - t0
-        return self._apply(h_coo, lo, hi, solve_time_s)
+        return self._apply(c, x0, g, b, sol, lo, hi, solve_time_s)
 
     def _tick(self, dt: float, period: float) -> float | None:
         """Advance the sample clock by ``dt``: the time since the last solve when a QP is
@@ -381,98 +314,92 @@ class MpcController:
                 math.floor(self._clock_s / p.sample_period_s + 1e-9) + 1)
         return dt
 
-    def _load_qp(self, x0: np.ndarray, has_target: bool, a_ref: np.ndarray | None,
-                 dt: float) -> tuple[float, float]:
-        """Write the QP's vectors for this solve into the solver's input buffer; returns the
-        bounds (lo, hi) of the first command."""
+    def _vectors(self, c: qp.Condensed, x0: np.ndarray, a_ref: np.ndarray | None,
+                 dt: float) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """The QP's linear cost g and right-hand sides b for this solve, and the bounds
+        (lo, hi) of the first command (the jerk limit over the time since the last one)."""
         p = self.params
-        lba, uba = self._lba_in, self._uba_in
-        lba[:] = self._lba_base
-        uba[:] = self._uba_base
-        rhs = self._ad @ x0
-        lba[:N_STATES] = rhs
-        uba[:N_STATES] = rhs
-        if has_target:
-            lba[self._row_safety: self._row_speed] = p.safe_standstill_m
-        lbx, ubx = self._lbx_in, self._ubx_in
-        lbx[:] = self._lbx
-        ubx[:] = self._ubx
+        g = c.g0 + c.g_x0 @ x0 + c.g_u_prev * self._u_prev
+        if a_ref is not None:
+            g = g + c.g_ref @ a_ref
+        b = c.b0 + c.b_x0 @ x0
         du = p.jerk_max_mps3 * dt
         lo = max(p.a_min_mps2, self._u_prev - du)
         hi = min(p.a_max_mps2, self._u_prev + du)
         if lo > hi:  # previous command outside the (changed) limits: box only
             lo, hi = p.a_min_mps2, p.a_max_mps2
-        lbx[self._iu], ubx[self._iu] = lo, hi
-        g = self._g_in
-        g[:] = self._linear_cost(has_target)
-        g[self._iu] += -2 * p.w_jerk * self._u_prev
-        if a_ref is not None:
-            g[self._ix(1, 3): self._iu: N_STATES] += -2 * p.w_ref * a_ref
-        self._x0_in[:] = self._z
-        self._lam_x0_in[:] = self._lam_x
-        self._lam_a0_in[:] = self._lam_a
-        return lo, hi
+        b[c.rows.u_max], b[c.rows.u_min] = hi, -lo
+        return g, b, lo, hi
 
-    def _apply(self, h_coo, lo: float, hi: float, solve_time_s: float) -> MpcResult:
-        """Classify the solver's result; the first command (or the fallback) and the warm
-        start for the next solve."""
+    def _apply(self, c: qp.Condensed, x0: np.ndarray, g: np.ndarray, b: np.ndarray,
+               sol: active_set.Solution, lo: float, hi: float,
+               solve_time_s: float) -> MpcResult:
+        """Classify the solution; the first command (or the fallback) and the warm start
+        for the next solve."""
         p = self.params
-        lbx, ubx, lba, uba, g = self._lbx_in, self._ubx_in, self._lba_in, self._uba_in, self._g_in
-        nz = self.nz
-        z = self._res[:nz].copy()
-        lam_x = self._res[nz: 2 * nz].copy()
-        lam_a = self._res[2 * nz:].copy()
-        status = self._classify(z, lam_x, lam_a, h_coo, g, lbx, ubx, lba, uba)
+        status = classify(c, g, b, sol.u, sol.y, p.eps_abs, p.eps_rel)
         if status == STATUS_FAILED:
             # fallback: maximum braking, flagged; the next solve starts cold
             self._u_prev = p.a_min_mps2
-            self._z = np.zeros(self.nz)
-            self._lam_a = np.zeros(self.n_con)
-            self._lam_x = np.zeros(self.nz)
+            self._cold_start()
             self._last_status, self._last_fallback = STATUS_FAILED, True
             return MpcResult(p.a_min_mps2, STATUS_FAILED, solve_time_s, True)
-        u0 = float(min(max(z[self._iu], lo), hi))
-        self._z, self._lam_x, self._lam_a = z, lam_x, lam_a
+        u0 = float(min(max(sol.u[0], lo), hi))
+        self._u, self._x0 = sol.u, x0
+        self._slack = np.where(c.present, sol.slack, 0.0)  # absent rows: none
+        self._y, self._free = sol.y, sol.free
         self._u_prev = u0
         self._last_status, self._last_fallback = status, False
         return MpcResult(u0, status, solve_time_s, False)
 
-    def _classify(self, z, lam_x, lam_a, h_coo, g, lbx, ubx, lba, uba) -> int:
-        """Solver status from the KKT residuals of the returned point (solver-independent).
-
-        Solved: primal and dual residuals within OSQP's own termination tolerances
-        (eps_abs + eps_rel * scale, unscaled, as OSQP checks them) with a margin of 10 for
-        the difference between OSQP's internal iterate and the returned x; inaccurate:
-        constraint violation below ``INACCURATE_TOL`` (usable); else failed.
-        """
-        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(lam_a))
-                and np.all(np.isfinite(lam_x))):
-            return STATUS_FAILED
-        p = self.params
-        az = qp.matvec(self._a_coo, z)
-        primal = max(float(np.max(np.maximum(lba - az, 0.0) + np.maximum(az - uba, 0.0))),
-                     float(np.max(np.maximum(lbx - z, 0.0) + np.maximum(z - ubx, 0.0))))
-        hz = qp.matvec(h_coo, z)
-        at_lam = qp.matvec(self._a_coo, lam_a, transpose=True)
-        dual = float(np.max(np.abs(hz + g + at_lam + lam_x)))
-        scale_p = max(float(np.max(np.abs(az))), float(np.max(np.abs(z))), 1.0)
-        scale_d = max(float(np.max(np.abs(hz))), float(np.max(np.abs(at_lam))),
-                      float(np.max(np.abs(g))), 1.0)
-        tol_p = 10 * (p.eps_abs + p.eps_rel * scale_p)
-        tol_d = 10 * (p.eps_abs + p.eps_rel * scale_d)
-        if primal <= tol_p and dual <= tol_d:
-            return STATUS_SOLVED
-        if primal <= INACCURATE_TOL:
-            return STATUS_INACCURATE
-        return STATUS_FAILED
-
     def predicted(self) -> dict[str, np.ndarray]:
         """The last solution's trajectories over the horizon (for plots and tests)."""
-        n = self.n
-        x = self._z[: N_STATES * n].reshape(n, N_STATES)
+        n, rows = self.n, self._rows
+        c = self._qp(True, False)  # Phi and Gamma are the same in every mode
+        x = (c.phi @ self._x0 + c.gamma @ self._u).reshape(n, N_STATES)
         return {
             "t_s": self.params.ts_s * np.arange(1, n + 1),
             "gap_m": x[:, 0], "v_rel_mps": x[:, 1], "v_mps": x[:, 2], "a_mps2": x[:, 3],
-            "u_mps2": self._z[self._iu: self._is].copy(),
-            "safety_slack_m": self._z[self._is: self._ir].copy(),
+            "u_mps2": self._u.copy(),
+            "safety_slack_m": np.maximum(-self._slack[rows.safety: rows.speed], 0.0),
         }
+
+
+def _cholesky_solve(l_: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """(L L')^-1 rhs."""
+    return np.linalg.solve(l_.T, np.linalg.solve(l_, rhs))
+
+
+def classify(c: qp.Condensed, g: np.ndarray, b: np.ndarray, u: np.ndarray, y: np.ndarray,
+             eps_abs: float, eps_rel: float) -> int:
+    """Status of a solution from the QP's KKT conditions (solver-independent).
+
+    Solved: every row's slack b - A u consistent with its multiplier (>= 0 at y = 0, <= 0
+    at a soft row's full penalty, 0 in between) and stationarity Hu + g + A'y = 0, each
+    within 10 (eps_abs + eps_rel scale); inaccurate: the hard rows violated by at most
+    ``INACCURATE_TOL`` (usable); else failed.
+    """
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(y))):
+        return STATUS_FAILED
+    live = c.present
+    au = c.a @ u
+    slack = (b - au)[live]
+    yl, ub = y[live], c.y_ub[live]
+    if np.any(yl < 0) or np.any(yl > ub):
+        return STATUS_FAILED
+    scale_p = max(float(np.max(np.abs(au[live]))), float(np.max(np.abs(b[live]))), 1.0)
+    at_y = c.a.T @ y
+    hu = c.h @ u
+    scale_d = max(float(np.max(np.abs(hu))), float(np.max(np.abs(at_y))),
+                  float(np.max(np.abs(g))), 1.0)
+    tol_p = 10 * (eps_abs + eps_rel * scale_p)
+    tol_d = 10 * (eps_abs + eps_rel * scale_d)
+    at_zero, at_ub = yl <= 0.0, yl >= ub
+    mismatch = np.where(at_zero, -slack, np.where(at_ub, slack, np.abs(slack)))
+    dual = float(np.max(np.abs(hu + g + at_y)))
+    if float(np.max(mismatch, initial=0.0)) <= tol_p and dual <= tol_d:
+        return STATUS_SOLVED
+    hard = np.isinf(ub)
+    if float(np.max(-slack[hard], initial=0.0)) <= INACCURATE_TOL:
+        return STATUS_INACCURATE
+    return STATUS_FAILED

@@ -1,16 +1,21 @@
-"""The MPC's quadratic program, structure only: the exactly discretised prediction model,
-the layout of the decision vector, the constraint matrix and the cost terms (no solver, no
-FMI here; the controller core, ``controller_core.py``, builds and solves the QP from them).
+"""The MPC's quadratic program: the exactly discretised prediction model, the QP in its
+sparse form (states, commands and slacks as decision variables: the definition of the cost
+and the constraints) and its condensed form, which the controller solves (no solver, no FMI
+here; ``controller_core.py`` builds and solves the QP from them).
 
-Decision vector z = [x_1..x_N (4N) | u_0..u_{N-1} (N) | s_1..s_N (N) | r_1..r_N (N)]: the
-states at the horizon steps, the commands, the safety slacks and the set-speed slacks.
+Sparse decision vector z = [x_1..x_N (4N) | u_0..u_{N-1} (N) | s_1..s_N (N) | r_1..r_N (N)]:
+the states at the horizon steps, the commands, the safety slacks and the set-speed slacks.
+
+Condensed: the states are eliminated with the model, x = Phi x0 + Gamma u, and the slacks
+with their L1 penalty go into the bounds of the multipliers (see :class:`Condensed`): a
+strictly convex QP in the N commands alone, min 0.5 u'Hu + g'u s.t. A u <= b (+ slack on
+the soft rows), which ``controller_active_set.py`` solves exactly in its dual.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 
 N_STATES = 4
@@ -30,21 +35,6 @@ def discretize(tau_s: float, ts_s: float) -> tuple[np.ndarray, np.ndarray]:
     m[:N_STATES, N_STATES] = b_c * ts_s
     e = expm(m)
     return e[:N_STATES, :N_STATES], e[:N_STATES, N_STATES]
-
-
-def coo(m: ca.DM) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, int]]:
-    """(rows, cols, values, shape) of a sparse CasADi matrix."""
-    sp = m.sparsity()
-    rows, cols = (np.asarray(x, dtype=np.intp) for x in sp.get_triplet())
-    return rows, cols, np.asarray(m.nonzeros(), dtype=float), (sp.size1(), sp.size2())
-
-
-def matvec(sparse, x: np.ndarray, transpose: bool = False) -> np.ndarray:
-    """Sparse matrix (:func:`coo`, transposed) times vector with numpy only (microseconds)."""
-    rows, cols, values, shape = sparse
-    if transpose:
-        return np.bincount(cols, weights=values * x[rows], minlength=shape[1])
-    return np.bincount(rows, weights=values * x[cols], minlength=shape[0])
 
 
 def expm(m: np.ndarray) -> np.ndarray:
@@ -187,3 +177,138 @@ def linear_cost(p, lay: Layout, has_target: bool) -> np.ndarray:
     g[lay.is_: lay.ir] = p.w_slack_safety
     g[lay.ir:] = p.w_slack_speed
     return g
+
+
+# -- the condensed QP ----------------------------------------------------------------------
+@dataclass(frozen=True)
+class Rows:
+    """Where each group of the condensed constraint rows ``a u <= b`` starts (horizon n):
+    upper and lower command bounds, jerk up and down, soft safety gap, soft set speed."""
+
+    n: int
+
+    @property
+    def u_max(self) -> int:  # u_k <= a_max (k = 0: the jerk-limited upper bound)
+        return 0
+
+    @property
+    def u_min(self) -> int:  # -u_k <= -a_min
+        return self.n
+
+    @property
+    def jerk_up(self) -> int:  # u_k - u_{k-1} <= jerk_max ts, k = 1..N-1
+        return 2 * self.n
+
+    @property
+    def jerk_down(self) -> int:  # u_{k-1} - u_k <= jerk_max ts
+        return 3 * self.n - 1
+
+    @property
+    def safety(self) -> int:  # -(gap_k - safe_time_gap v_k) <= -safe_standstill + s_k
+        return 4 * self.n - 2
+
+    @property
+    def speed(self) -> int:  # v_k <= v_set + r_k
+        return 5 * self.n - 2
+
+    @property
+    def m(self) -> int:
+        return 6 * self.n - 2
+
+
+@dataclass(frozen=True)
+class Condensed:
+    """The QP of one mode in the commands u alone:
+
+        min 0.5 u'Hu + g'u + sum_soft w_i max(0, a_i u - b_i)  s.t.  a_i u <= b_i (hard rows)
+
+    with g = g0 + g_x0 x0 + g_u_prev u_prev + g_ref a_ref and b = b0 + b_x0 x0 (the first
+    command's bounds set per solve). The L1 penalty of a soft row is its slack in the sparse
+    QP (w_i s_i, s_i >= 0); in the dual it is the upper bound w_i of that row's multiplier
+    (``y_ub``; hard rows: infinity), so the slacks need no variable and no regularisation.
+    ``present``: rows of this mode (no target: no safety rows). ``k`` = A H^-1, ``h_chol``
+    the lower Cholesky factor of H (the solver's data)."""
+
+    rows: Rows
+    h: np.ndarray  # (N, N)
+    h_chol: np.ndarray  # (N, N)
+    g0: np.ndarray  # (N,)
+    g_x0: np.ndarray  # (N, 4)
+    g_u_prev: np.ndarray  # (N,)
+    g_ref: np.ndarray  # (N, N)
+    a: np.ndarray  # (m, N)
+    b0: np.ndarray  # (m,)
+    b_x0: np.ndarray  # (m, 4)
+    y_ub: np.ndarray  # (m,)
+    present: np.ndarray  # (m,) bool
+    k: np.ndarray  # (m, N)
+    phi: np.ndarray  # (4N, 4): x = phi x0 + gamma u
+    gamma: np.ndarray  # (4N, N)
+
+
+def prediction(ad: np.ndarray, bd: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(Phi, Gamma) with [x_1..x_N] = Phi x0 + Gamma [u_0..u_{N-1}] (exact ZOH model)."""
+    phi = np.zeros((N_STATES * n, N_STATES))
+    gamma = np.zeros((N_STATES * n, n))
+    a_k, g_k = np.eye(N_STATES), np.zeros((N_STATES, n))
+    for k in range(n):  # x_{k+1} = Ad x_k + Bd u_k
+        a_k, g_k = ad @ a_k, ad @ g_k
+        g_k[:, k] += bd
+        phi[N_STATES * k: N_STATES * (k + 1)] = a_k
+        gamma[N_STATES * k: N_STATES * (k + 1)] = g_k
+    return phi, gamma
+
+
+def condense(p, has_target: bool, use_ref: bool) -> Condensed:
+    """The condensed QP of a mode (``p``: the MpcParams), from the sparse QP's cost and
+    constraints above by substituting z = P u + c(x0)."""
+    n = int(p.horizon_steps)
+    lay, rows = Layout(n), Rows(n)
+    ad, bd = discretize(p.tau_s, p.ts_s)
+    phi, gamma = prediction(ad, bd, n)
+    big_p = np.zeros((lay.nz, n))  # dz/du
+    big_p[: lay.iu] = gamma
+    big_p[lay.iu: lay.is_] = np.eye(n)
+    big_c = np.zeros((lay.nz, N_STATES))  # dz/dx0
+    big_c[: lay.iu] = phi
+    h_sparse = hessian_dense(p, lay, has_target, use_ref)
+    h = big_p.T @ h_sparse @ big_p
+    h = 0.5 * (h + h.T)
+    try:
+        h_chol = np.linalg.cholesky(h)
+    except np.linalg.LinAlgError:
+        raise ValueError("invalid MPC parameters: the QP is not strictly convex (need "
+                         "w_accel > 0 or w_jerk > 0)") from None
+    g_sparse = linear_cost(p, lay, has_target)
+    g_sparse[lay.is_:] = 0.0  # the slacks' L1 penalties become multiplier bounds
+    accel_rows = [lay.ix(k, 3) for k in range(1, n + 1)]
+    con = constraints(lay, ad, bd, p.safe_time_gap_s)
+    a_u = con.a_dense @ big_p  # each sparse row in u
+    a_x0 = con.a_dense @ big_c  # ... and in x0
+    m = rows.m
+    a, b0, b_x0 = np.zeros((m, n)), np.zeros(m), np.zeros((m, N_STATES))
+    y_ub, present = np.full(m, np.inf), np.ones(m, dtype=bool)
+    a[rows.u_max: rows.u_max + n] = np.eye(n)
+    b0[rows.u_max: rows.u_max + n] = p.a_max_mps2
+    a[rows.u_min: rows.u_min + n] = -np.eye(n)
+    b0[rows.u_min: rows.u_min + n] = -p.a_min_mps2
+    jerk = slice(con.row_jerk, con.row_safety)
+    dj = p.jerk_max_mps3 * p.ts_s
+    a[rows.jerk_up: rows.jerk_down], b0[rows.jerk_up: rows.jerk_down] = a_u[jerk], dj
+    a[rows.jerk_down: rows.safety], b0[rows.jerk_down: rows.safety] = -a_u[jerk], dj
+    safety, speed = slice(con.row_safety, con.row_speed), slice(con.row_speed, None)
+    s_rows, v_rows = slice(rows.safety, rows.speed), slice(rows.speed, m)
+    # gap - tg v + s >= ss  ->  -(gap - tg v)(u) <= (gap - tg v)(x0) - ss + s
+    a[s_rows], b0[s_rows], b_x0[s_rows] = -a_u[safety], -p.safe_standstill_m, a_x0[safety]
+    y_ub[s_rows], present[s_rows] = p.w_slack_safety, has_target
+    # v - r <= v_set  ->  v(u) <= v_set - v(x0) + r
+    a[v_rows], b0[v_rows], b_x0[v_rows] = a_u[speed], p.v_set_mps, -a_x0[speed]
+    y_ub[v_rows] = p.w_slack_speed
+    k = np.linalg.solve(h, a.T).T  # A H^-1
+    g_u_prev = np.zeros(n)
+    g_u_prev[0] = -2 * p.w_jerk
+    return Condensed(
+        rows=rows, h=h, h_chol=h_chol, g0=big_p.T @ g_sparse,
+        g_x0=big_p.T @ h_sparse @ big_c, g_u_prev=g_u_prev,
+        g_ref=-2 * p.w_ref * big_p[accel_rows].T if use_ref else np.zeros((n, n)),
+        a=a, b0=b0, b_x0=b_x0, y_ub=y_ub, present=present, k=k, phi=phi, gamma=gamma)

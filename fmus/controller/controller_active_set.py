@@ -1,0 +1,193 @@
+"""Exact solver of the MPC's condensed QP: a primal active-set method on its dual.
+
+The QP (``controller_qp.Condensed``): min 0.5 u'Hu + g'u + sum_soft w_i max(0, a_i u - b_i)
+s.t. a_i u <= b_i on the hard rows, H positive definite. Its dual is a QP in the row
+multipliers y with simple bounds only (Lagrange duality; the L1 penalty bounds a soft row's
+multiplier by w_i, so the slacks need no variables):
+
+    min_y 0.5 y'My + q'y  s.t.  0 <= y_i <= ub_i,   M = A H^-1 A',  q = b + A H^-1 g,
+
+with u(y) = -H^-1 (g + A'y) and the dual gradient My + q = b - A u(y): the rows' slack
+(Goldfarb and Idnani's dual view; Nocedal and Wright, Numerical Optimization, 2nd ed.,
+section 16.5, the active-set method for bound constraints). The free set F (rows whose
+multiplier is not held at a bound) is kept linearly independent, so M_FF is positive
+definite and factored by a Cholesky factor that grows and shrinks with F. Each iteration
+either steps to the minimum over F (stopped by the first multiplier that reaches a bound,
+which then leaves F) or, there, frees the most violated row (a hard or a not-yet-saturated
+soft row with negative slack, or a saturated soft row that is no longer violated). A row
+that depends linearly on F is freed along the null direction of M instead, until a
+multiplier of F reaches a bound. The result is exact to rounding: the optimum's u is
+unique (H > 0) although y need not be.
+
+Warm start: the previous solve's y and F (``y``, ``free``); rows of F that turn out
+dependent, and rows absent in this mode, start at y = 0. The same algorithm is written
+once more in C for the native controller (fmus/native/controller/active_set.c).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: A row counts as violated when its slack is below -OPT_TOL (above +OPT_TOL for a saturated
+#: soft row) [the rows' units: m, m/s, m/s^2]; the optimum is exact to rounding, far below.
+OPT_TOL = 1e-9
+#: A row whose Schur complement in M_FF is below this fraction of its diagonal depends
+#: linearly on the free rows (rounding of a dependent row leaves ~1e-16 relative).
+DEPENDENCE_TOL = 1e-10
+
+
+@dataclass
+class Solution:
+    u: np.ndarray  # the commands
+    y: np.ndarray  # the rows' multipliers
+    free: np.ndarray  # bool, the free set F at the end (the next warm start)
+    slack: np.ndarray  # b - A u per row (negative on a soft row: its slack variable)
+    iterations: int
+    converged: bool  # False: iteration limit reached or the hard rows are infeasible
+
+
+class _Factor:
+    """Cholesky factor L of M_FF for an ordered free set F, M_ij = a_i . k_j."""
+
+    def __init__(self, a: np.ndarray, k: np.ndarray, capacity: int):
+        self.a, self.k = a, k
+        self.rows: list[int] = []
+        self.l = np.zeros((capacity, capacity))
+
+    def column(self, i: int) -> np.ndarray:
+        return self.k[self.rows] @ self.a[i] if self.rows else np.zeros(0)
+
+    def try_add(self, i: int) -> bool:
+        """Append row i to F if it is independent of F; False (F unchanged) if not."""
+        f = len(self.rows)
+        m_fi = self.column(i)
+        w = _forward(self.l[:f, :f], m_fi)
+        m_ii = float(self.a[i] @ self.k[i])
+        schur = m_ii - float(w @ w)
+        if not schur > DEPENDENCE_TOL * m_ii:
+            return False
+        self.l[f, :f] = w
+        self.l[f, f] = np.sqrt(schur)
+        self.rows.append(i)
+        return True
+
+    def remove(self, i: int) -> list[int]:
+        """Drop row i from F: the factor's rows before i stay, the rows after it are
+        added again in order (independent: a subset of an independent set); returns the
+        rows that rounding made dependent all the same (dropped too)."""
+        pos = self.rows.index(i)
+        rest = self.rows[pos + 1:]
+        del self.rows[pos:]
+        return [r for r in rest if not self.try_add(r)]
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """M_FF^-1 rhs."""
+        f = len(self.rows)
+        return _backward(self.l[:f, :f], _forward(self.l[:f, :f], rhs))
+
+
+def _forward(l_: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """L^-1 rhs, L lower triangular (row by row, as the C version)."""
+    x = np.zeros(len(rhs))
+    for r in range(len(rhs)):
+        x[r] = (rhs[r] - l_[r, :r] @ x[:r]) / l_[r, r]
+    return x
+
+
+def _backward(l_: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """L'^-1 rhs."""
+    x = np.zeros(len(rhs))
+    for r in range(len(rhs) - 1, -1, -1):
+        x[r] = (rhs[r] - l_[r + 1:, r] @ x[r + 1:]) / l_[r, r]
+    return x
+
+
+def _leave(factor: _Factor, j: int, y: np.ndarray, ub: np.ndarray,
+           in_f: np.ndarray) -> None:
+    """Row j leaves F (its multiplier at a bound); a row dropped with it for rounding goes
+    to its nearer bound (y stays feasible: the method goes on from there)."""
+    in_f[j] = False
+    for r in factor.remove(j):
+        in_f[r] = False
+        y[r] = ub[r] if ub[r] - y[r] < y[r] else 0.0
+
+
+def _ratio(y: np.ndarray, ub: np.ndarray, rows: list[int], d: np.ndarray,
+           limit: float) -> tuple[float, int]:
+    """Largest t <= limit with 0 <= y_rows + t d <= ub_rows, and the row that stops it
+    (-1: none)."""
+    t, blocking = limit, -1
+    for j, dj in zip(rows, d):
+        if dj < 0.0:
+            tj = y[j] / -dj
+        elif dj > 0.0:
+            tj = (ub[j] - y[j]) / dj
+        else:
+            continue
+        if tj < t:
+            t, blocking = tj, j
+    return max(t, 0.0), blocking
+
+
+def solve(a: np.ndarray, k: np.ndarray, u_free: np.ndarray, b: np.ndarray, ub: np.ndarray,
+          present: np.ndarray, y0: np.ndarray, free0: np.ndarray,
+          max_iter: int) -> Solution:
+    """The QP's exact solution. ``a``: rows (m, n); ``k`` = A H^-1; ``u_free`` = -H^-1 g,
+    the unconstrained minimum; ``b``, ``ub`` (multiplier upper bounds, inf: hard row);
+    ``present``: rows of this problem; ``y0``, ``free0``: the warm start."""
+    y = np.where(present, np.clip(y0, 0.0, ub), 0.0)
+    factor = _Factor(a, k, a.shape[1] + 1)
+    for i in np.flatnonzero(free0 & present):
+        if not factor.try_add(int(i)):
+            y[i] = 0.0
+    in_f = np.zeros(len(y), dtype=bool)
+    in_f[factor.rows] = True
+    y[~in_f & present & (y < ub)] = 0.0  # a row not in F sits at a bound
+    need_step, converged, it = bool(factor.rows), False, 0
+    while it < max_iter:
+        it += 1
+        nz = np.flatnonzero(y)
+        u = u_free - k[nz].T @ y[nz]
+        slack = b - a @ u
+        if need_step:  # to the minimum over F: M_FF p = -slack_F
+            p = factor.solve(-slack[factor.rows])
+            t, j = _ratio(y, ub, factor.rows, p, 1.0)
+            y[factor.rows] += t * p
+            if j >= 0:  # a multiplier reached its bound: it leaves F
+                y[j] = 0.0 if p[factor.rows.index(j)] < 0 else ub[j]
+                _leave(factor, j, y, ub, in_f)
+            else:
+                need_step = False
+            continue
+        viol = np.where(y > 0.0, slack, -slack)  # at 0: -slack; saturated (y = ub): slack
+        viol[in_f | ~present] = -np.inf
+        i = int(np.argmax(viol))
+        if not viol[i] > OPT_TOL:
+            converged = True
+            break
+        if factor.try_add(i):
+            in_f[i] = True
+            need_step = True
+            continue
+        # row i depends on F: move along the null direction of M (M d = 0 on F and i; the
+        # dual objective falls linearly) until a multiplier reaches a bound
+        sigma = 1.0 if y[i] == 0.0 else -1.0
+        d_f = -sigma * factor.solve(factor.column(i))
+        t, j = _ratio(y, ub, factor.rows, d_f, ub[i])
+        if not np.isfinite(t):  # the hard rows cannot all hold
+            break
+        y[factor.rows] += t * d_f
+        y[i] += sigma * t
+        if j >= 0:  # j leaves F, and i, now independent of F, joins it
+            y[j] = 0.0 if d_f[factor.rows.index(j)] < 0 else ub[j]
+            _leave(factor, j, y, ub, in_f)
+            if not factor.try_add(i):
+                break
+            in_f[i] = True
+            need_step = True  # row i's slack is not 0 yet
+        else:  # row i went from one bound to the other
+            y[i] = ub[i] if sigma > 0 else 0.0
+    nz = np.flatnonzero(y)
+    u = u_free - k[nz].T @ y[nz]
+    return Solution(u, y, in_f, b - a @ u, it, converged)
