@@ -61,6 +61,8 @@ class _Factor:
     def try_add(self, i: int) -> bool:
         """Append row i to F if it is independent of F; False (F unchanged) if not."""
         f = len(self.rows)
+        if f >= self.a.shape[1]:  # n independent rows span the command space
+            return False
         m_fi = self.column(i)
         w = _forward(self.l[:f, :f], m_fi)
         m_ii = float(self.a[i] @ self.k[i])
@@ -137,7 +139,7 @@ def solve(a: np.ndarray, k: np.ndarray, u_free: np.ndarray, b: np.ndarray, ub: n
     the unconstrained minimum; ``b``, ``ub`` (multiplier upper bounds, inf: hard row);
     ``present``: rows of this problem; ``y0``, ``free0``: the warm start."""
     y = np.where(present, np.clip(y0, 0.0, ub), 0.0)
-    factor = _Factor(a, k, a.shape[1] + 1)
+    factor = _Factor(a, k, a.shape[1])
     for i in np.flatnonzero(free0 & present):
         if not factor.try_add(int(i)):
             y[i] = 0.0

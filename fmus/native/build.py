@@ -37,8 +37,8 @@ DEFAULT_NATIVE_OUT_DIR = HERE.parent.parent / "build" / "fmus-native"
 NATIVE_NAMES = ("plant", "predictor", "controller")
 COMMON_SOURCES = ("mil_fmi2.c", "mil_fmi2.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
-#: -fvisibility=hidden: only the fmi2* functions are exported (two builds, or OSQP elsewhere
-#: in the process, cannot clash); -ffp-contract=off: no FMA contraction, the same rounding
+#: -fvisibility=hidden: only the fmi2* functions are exported (two builds in one process
+#: cannot clash); -ffp-contract=off: no FMA contraction, the same rounding
 #: as the Python cores (the plant is bit for bit).
 CFLAGS = ("-O3", "-std=c99", "-fPIC", "-shared", "-fvisibility=hidden", "-Wl,-Bsymbolic",
           "-ffp-contract=off")
@@ -230,7 +230,8 @@ def _model_files(name: str) -> list[Path]:
 
 def native_content_hash(name: str, python_fmu: Path) -> str:
     """SHA-256 over the Python FMU's model description and resources, the C sources,
-    the generators, this file and (controller) the OSQP version."""
+    the generators and this file (the controller's generator reads the Python core's
+    QP layout and solver constants: those modules too)."""
     h = hashlib.sha256()
     with zipfile.ZipFile(python_fmu) as zf:
         for info in sorted(zf.infolist(), key=lambda i: i.filename):
@@ -244,13 +245,10 @@ def native_content_hash(name: str, python_fmu: Path) -> str:
     for f in [Path(__file__), *(HERE / "common" / s for s in COMMON_SOURCES),
               *_model_files(name)]:
         h.update(f"\0{f.name}\0".encode() + f.read_bytes())
-    if name == "controller":  # the generated solver is OSQP's code of that version
-        from importlib import metadata
-
-        try:
-            h.update(f"osqp {metadata.version('osqp')}".encode())
-        except metadata.PackageNotFoundError:
-            pass  # the build then stops with a message (_generate)
+    if name == "controller":
+        core = HERE.parent / "controller"
+        for f in ("controller_core.py", "controller_qp.py", "controller_active_set.py"):
+            h.update(f"\0{f}\0".encode() + (core / f).read_bytes())
     return h.hexdigest()
 
 
@@ -259,12 +257,6 @@ def _generate(name: str, python_fmu: Path, stage: Path) -> None:
     if name == "predictor":
         from fmus.native.predictor import generate as gen
     elif name == "controller":
-        try:
-            import osqp  # noqa: F401 - its code generator writes the MPC's solver
-        except ImportError:
-            raise NativeBuildError("the native controller needs the osqp package at build "
-                                   "time (pip install 'osqp>=1,<2'): its code generator "
-                                   "writes the MPC's solver") from None
         from fmus.native.controller import generate as gen
     else:
         return

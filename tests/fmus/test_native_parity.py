@@ -1,5 +1,5 @@
 """The native (C) FMUs equal the Python cores: plant to 1e-9, predictor to 1e-5, controller
-command to 1e-3 m/s^2 (different QP solver: docs/fmus.md)."""
+command to 1e-6 m/s^2 (the same exact QP solver in both)."""
 from __future__ import annotations
 
 import numpy as np
@@ -92,16 +92,16 @@ def _controller_parity(path, use_ref, n=120, params=None):
     return worst
 
 
-#: Tight OSQP tolerances: both solvers then converge to the QP's optimum, so a difference
-#: can only come from the QP itself (the C construction against the core's).
-TIGHT = {"eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 100000}
+#: Both controllers solve the same condensed QP exactly with the same active-set method
+#: from the same warm start: the commands agree to rounding (measured: ~1e-13 m/s^2).
+PARITY_MPS2 = 1e-6
 
 
 @pytest.mark.parametrize("use_ref", [False, True])
 def test_native_controller_solves_the_same_qp(native_fmu_paths, use_ref):
     worst = _controller_parity(native_fmu_paths["controller"], use_ref,
-                               params={"time_gap_s": 1.2, **TIGHT})
-    assert worst <= 1e-3
+                               params={"time_gap_s": 1.2})
+    assert worst <= PARITY_MPS2
 
 
 def test_native_controller_same_qp_other_parameters(native_fmu_paths):
@@ -109,19 +109,9 @@ def test_native_controller_same_qp_other_parameters(native_fmu_paths):
     the reference is interpolated onto the 0.08 s grid."""
     params = {"ts_s": 0.08, "tau_s": 0.4, "a_min_mps2": -5.0, "jerk_max_mps3": 4.0,
               "w_gap": 0.2, "w_jerk": 2.0, "safe_time_gap_s": 1.0, "sample_period_s": 0.0,
-              "v_set_mps": 28.0, **TIGHT}
+              "v_set_mps": 28.0, "w_slack_safety": 30.0}
     assert _controller_parity(native_fmu_paths["controller"], True, n=80,
-                              params=params) <= 1e-3
-
-
-@pytest.mark.parametrize("use_ref", [False, True])
-def test_native_controller_default_tolerances(native_fmu_paths, use_ref):
-    """At the default eps 1e-4 both OSQPs stop early, at different points within their
-    tolerance (docs/fmus.md gives the measured difference): same statuses and sample
-    clock, commands within 0.05 m/s^2 on this sequence."""
-    worst = _controller_parity(native_fmu_paths["controller"], use_ref,
-                               params={"time_gap_s": 1.2})
-    assert worst <= 0.05
+                              params=params) <= PARITY_MPS2
 
 
 def test_native_predictor_domain_and_persistence(tmp_path):

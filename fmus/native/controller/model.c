@@ -1,24 +1,20 @@
 #define _POSIX_C_SOURCE 200809L /* clock_gettime under -std=c99 */
 /* Native controller model: the C twin of MpcController (fmus/controller/controller_core.py)
- * and of its FMU wrapper (fmus/controller/controller_fmu.py): the same sample clock, QP,
- * warm start, KKT-based status and fallback, solved by the embedded OSQP generated for the
- * core's sparsity (generate.py). OSQP's workspace is one per process: an instance whose
- * solver configuration (parameters, mode, step size rho) differs from the loaded one loads
- * its own first, deterministically, so FMU states restore bit for bit and instances do not
- * disturb each other. */
+ * and of its FMU wrapper (fmus/controller/controller_fmu.py): the same sample clock, the
+ * same condensed QP (qp_data.c), solved by the same active-set method (active_set.c) from
+ * the same warm start, the same KKT-based status and fallback. The QP's data is a function
+ * of the parameters and the mode, cached per instance; the warm start is part of the FMU
+ * state, so a restored state reproduces the outputs bit for bit. */
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "active_set.h"
 #include "mil_fmi2.h"
-#include "osqp.h"
-#include "mpc_workspace.h"
 #include "qp_data.h"
 
 #define V(name) (inst->d.v[VR_##name])
-#define RHO_INITIAL 0.1     /* OSQP's default step size */
 #define N_REF 30            /* reference inputs a_ref_1..30 at k * 0.1 s */
 #define REF_STEP_S 0.1
 
@@ -39,102 +35,61 @@ static Params params_of(Instance *inst) {
     return p;
 }
 
-/* ---- the loaded solver (one per process) ----------------------------------------------- */
-static pthread_mutex_t solver_lock = PTHREAD_MUTEX_INITIALIZER;
-static SolverConfig loaded;
-static int loaded_valid;
-static double loaded_px[P_NNZ], loaded_ax[A_NNZ]; /* values of P (upper) and [A; I] */
-static int pristine_saved;
-void mpc_workspace_save(void);    /* appended to mpc_workspace.c by generate.py */
-void mpc_workspace_restore(void);
-
-static SolverConfig config_of(const Params *p, int has_target, int use_ref, double rho) {
-    SolverConfig c;
-    memset(&c, 0, sizeof c); /* padding too: configurations are compared with memcmp */
-    memcpy(c.values, p, sizeof *p);
-    c.has_target = has_target;
-    c.use_ref = use_ref;
-    c.rho = rho;
-    return c;
+/* ---- the condensed QP of a mode, cached per instance ------------------------------------ */
+static Condensed *qp_for(Instance *inst, const Params *p, int has_target, int use_ref) {
+    ModelConst *c = inst->k;
+    double key[32];
+    memset(key, 0, sizeof key);
+    memcpy(key, p, sizeof *p);
+    key[31] = use_ref;
+    if (!c->valid[has_target] || memcmp(key, c->key[has_target], sizeof key) != 0) {
+        c->valid[has_target] = 0;
+        if (!condense(p, has_target, use_ref, c->qp[has_target])) return NULL;
+        memcpy(c->key[has_target], key, sizeof key);
+        c->valid[has_target] = 1;
+    }
+    return c->qp[has_target];
 }
 
-/* Load a configuration into the process's OSQP workspace: the workspace as generated, then
- * always the same sequence from the same values, so the workspace (scaling, factorisation)
- * depends on nothing else. */
-static fmi2Status load_config(Instance *inst, const SolverConfig *cfg, const ModelState *s) {
-    const Params *p = (const Params *)cfg->values;
-    static double q[NZ], l[NROWS], u[NROWS], lba[NCON], uba[NCON], lbx[NZ], ubx[NZ];
-    hessian_values(p, cfg->has_target, cfg->use_ref, loaded_px);
-    constraint_values(p, (double(*)[N_STATES + 1])s->ad, loaded_ax);
-    linear_cost(p, cfg->has_target, q);
-    base_bounds(p, cfg->has_target, lba, uba, lbx, ubx);
-    osqp_bounds(lba, uba, lbx, ubx, l, u);
-    if (!pristine_saved) { /* the workspace as generated, before any solve */
-        mpc_workspace_save();
-        pristine_saved = 1;
+/* ---- KKT-based status: controller_core.classify ----------------------------------------- */
+static int classify(const Params *p, const Condensed *c, const double *g, const double *b,
+                    const double *u, const double *y) {
+    for (int i = 0; i < HORIZON; i++)
+        if (!isfinite(u[i])) return STATUS_FAILED;
+    for (int i = 0; i < NROW; i++)
+        if (!isfinite(y[i])) return STATUS_FAILED;
+    double au[NROW], at_y[HORIZON] = {0}, max_au = 0.0, max_b = 0.0;
+    for (int i = 0; i < NROW; i++) {
+        double s = 0.0;
+        for (int j = 0; j < HORIZON; j++) s += c->a[i * HORIZON + j] * u[j];
+        au[i] = s;
+        for (int j = 0; j < HORIZON; j++) at_y[j] += c->a[i * HORIZON + j] * y[i];
+        if (!c->present[i]) continue;
+        if (y[i] < 0 || y[i] > c->y_ub[i]) return STATUS_FAILED;
+        max_au = fmax(max_au, fabs(au[i]));
+        max_b = fmax(max_b, fabs(b[i]));
     }
-    mpc_workspace_restore();
-    OSQPSettings settings = *mpc_solver.settings;
-    settings.eps_abs = p->eps_abs;
-    settings.eps_rel = p->eps_rel;
-    settings.max_iter = (OSQPInt)p->max_iter;
-    OSQPInt err = osqp_update_settings(&mpc_solver, &settings);
-    if (!err) err = osqp_update_data_vec(&mpc_solver, q, l, u);
-    if (!err) err = osqp_update_data_mat(&mpc_solver, loaded_px, OSQP_NULL, P_NNZ,
-                                         loaded_ax, OSQP_NULL, A_NNZ);
-    if (!err) err = osqp_update_rho(&mpc_solver, cfg->rho);
-    if (err) {
-        loaded_valid = 0;
-        return mil_fail(inst, fmi2Error, "MPC: loading the QP into OSQP failed (%s)",
-                        osqp_error_message(err));
+    double dual = 0.0, max_hu = 0.0, max_at = 0.0, max_g = 0.0;
+    for (int r = 0; r < HORIZON; r++) {
+        double hu = 0.0;
+        for (int j = 0; j < HORIZON; j++) hu += c->h[r * HORIZON + j] * u[j];
+        dual = fmax(dual, fabs(hu + g[r] + at_y[r]));
+        max_hu = fmax(max_hu, fabs(hu));
+        max_at = fmax(max_at, fabs(at_y[r]));
+        max_g = fmax(max_g, fabs(g[r]));
     }
-    loaded = *cfg;
-    loaded_valid = 1;
-    return fmi2OK;
-}
-
-/* ---- KKT-based status: controller_core._classify ---------------------------------------- */
-static int classify(const Params *p, const double *z, const double *lam_x,
-                    const double *lam_a, const double *g, const double *lba,
-                    const double *uba, const double *lbx, const double *ubx) {
-    for (int i = 0; i < NZ; i++)
-        if (!isfinite(z[i]) || !isfinite(lam_x[i])) return STATUS_FAILED;
-    for (int r = 0; r < NCON; r++)
-        if (!isfinite(lam_a[r])) return STATUS_FAILED;
-    double az[NCON] = {0}, hz[NZ] = {0}, at_lam[NZ] = {0};
-    for (int j = 0; j < NZ; j++) {
-        for (int q = A_COLPTR[j]; q < A_COLPTR[j + 1]; q++) {
-            int r = A_ROWIDX[q];
-            if (r >= NCON) continue;
-            az[r] += loaded_ax[q] * z[j];
-            at_lam[j] += loaded_ax[q] * lam_a[r];
-        }
-        for (int q = P_COLPTR[j]; q < P_COLPTR[j + 1]; q++) {
-            int r = P_ROWIDX[q];
-            hz[r] += loaded_px[q] * z[j];
-            if (r != j) hz[j] += loaded_px[q] * z[r];
-        }
+    double tol_p = 10 * (p->eps_abs + p->eps_rel * fmax(fmax(max_au, max_b), 1.0));
+    double tol_d = 10 * (p->eps_abs + p->eps_rel * fmax(fmax(fmax(max_hu, max_at), max_g), 1.0));
+    double mismatch = 0.0, hard_violation = 0.0;
+    for (int i = 0; i < NROW; i++) {
+        if (!c->present[i]) continue;
+        double slack = b[i] - au[i];
+        double m = y[i] <= 0.0 ? -slack : (y[i] >= c->y_ub[i] ? slack : fabs(slack));
+        mismatch = fmax(mismatch, m);
+        if (isinf(c->y_ub[i])) hard_violation = fmax(hard_violation, -slack);
     }
-    double primal = 0.0, dual = 0.0, max_az = 0.0, max_z = 0.0, max_hz = 0.0, max_at = 0.0,
-           max_g = 0.0;
-    for (int r = 0; r < NCON; r++) {
-        primal = fmax(primal, fmax(lba[r] - az[r], 0.0) + fmax(az[r] - uba[r], 0.0));
-        max_az = fmax(max_az, fabs(az[r]));
-    }
-    for (int i = 0; i < NZ; i++) {
-        primal = fmax(primal, fmax(lbx[i] - z[i], 0.0) + fmax(z[i] - ubx[i], 0.0));
-        dual = fmax(dual, fabs(hz[i] + g[i] + at_lam[i] + lam_x[i]));
-        max_z = fmax(max_z, fabs(z[i]));
-        max_hz = fmax(max_hz, fabs(hz[i]));
-        max_at = fmax(max_at, fabs(at_lam[i]));
-        max_g = fmax(max_g, fabs(g[i]));
-    }
-    double scale_p = fmax(fmax(max_az, max_z), 1.0);
-    double scale_d = fmax(fmax(fmax(max_hz, max_at), max_g), 1.0);
-    double tol_p = 10 * (p->eps_abs + p->eps_rel * scale_p);
-    double tol_d = 10 * (p->eps_abs + p->eps_rel * scale_d);
-    if (primal <= tol_p && dual <= tol_d) return STATUS_SOLVED;
-    if (primal <= INACCURATE_TOL) return STATUS_INACCURATE;
+    if (mismatch <= tol_p && dual <= tol_d) return STATUS_SOLVED;
+    if (hard_violation <= INACCURATE_TOL) return STATUS_INACCURATE;
     return STATUS_FAILED;
 }
 
@@ -150,65 +105,72 @@ static double now_s(void) {
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+static void cold_start(ModelState *s) {
+    memset(s->y, 0, sizeof s->y);
+    memset(s->free, 0, sizeof s->free);
+}
+
+/* controller_core._vectors: g and b of this solve, and the first command's bounds */
+static void vectors(const Params *p, const Condensed *c, const ModelState *s,
+                    const double x0[N_STATES], const double *a_ref, double dt, double *g,
+                    double *b, double *lo, double *hi) {
+    for (int r = 0; r < HORIZON; r++) {
+        double v = c->g0[r];
+        double gx = 0.0;
+        for (int j = 0; j < N_STATES; j++) gx += c->g_x0[r * N_STATES + j] * x0[j];
+        v = v + gx + c->g_u_prev[r] * s->u_prev;
+        if (a_ref) {
+            double gr = 0.0;
+            for (int k = 0; k < HORIZON; k++) gr += c->g_ref[r * HORIZON + k] * a_ref[k];
+            v = v + gr;
+        }
+        g[r] = v;
+    }
+    for (int i = 0; i < NROW; i++) {
+        double bx = 0.0;
+        for (int j = 0; j < N_STATES; j++) bx += c->b_x0[i * N_STATES + j] * x0[j];
+        b[i] = c->b0[i] + bx;
+    }
+    double du = p->jerk * dt;
+    *lo = fmax(p->a_min, s->u_prev - du), *hi = fmin(p->a_max, s->u_prev + du);
+    if (*lo > *hi) *lo = p->a_min, *hi = p->a_max; /* previous command outside changed limits */
+    b[ROW_U_MAX] = *hi, b[ROW_U_MIN] = -*lo;
+}
+
 static fmi2Status solve(Instance *inst, const Params *p, int has_target, int use_ref,
                         const double x0[N_STATES], const double *a_ref, double dt,
                         StepResult *res) {
     ModelState *s = &inst->d.s;
-    double lba[NCON], uba[NCON], lbx[NZ], ubx[NZ], g[NZ], l[NROWS], u[NROWS], y[NROWS];
-    base_bounds(p, has_target, lba, uba, lbx, ubx);
-    for (int i = 0; i < N_STATES; i++) {
-        double rhs = 0.0;
-        for (int j = 0; j < N_STATES; j++) rhs += s->ad[i][j] * x0[j];
-        lba[i] = uba[i] = rhs;
-    }
-    double du = p->jerk * dt;
-    double lo = fmax(p->a_min, s->u_prev - du), hi = fmin(p->a_max, s->u_prev + du);
-    if (lo > hi) lo = p->a_min, hi = p->a_max; /* previous command outside changed limits */
-    lbx[IU] = lo, ubx[IU] = hi;
-    linear_cost(p, has_target, g);
-    g[IU] += -2 * p->w_jerk * s->u_prev;
-    if (use_ref)
-        for (int k = 1; k <= HORIZON; k++) g[ix(k, 3)] += -2 * p->w_ref * a_ref[k - 1];
-    osqp_bounds(lba, uba, lbx, ubx, l, u);
-    memcpy(y, s->lam_a, sizeof s->lam_a);
-    memcpy(y + NCON, s->lam_x, sizeof s->lam_x);
-
-    pthread_mutex_lock(&solver_lock);
-    SolverConfig cfg = config_of(p, has_target, use_ref, s->rho);
-    if (!loaded_valid || memcmp(&cfg, &loaded, sizeof cfg) != 0) {
-        fmi2Status st = load_config(inst, &cfg, s);
-        if (st != fmi2OK) {
-            pthread_mutex_unlock(&solver_lock);
-            return st;
-        }
-    }
-    OSQPInt err = osqp_update_data_vec(&mpc_solver, g, l, u);
-    if (!err) err = osqp_warm_start(&mpc_solver, s->z, y);
+    Condensed *c = qp_for(inst, p, has_target, use_ref);
+    if (!c)
+        return mil_fail(inst, fmi2Error, "invalid MPC parameters: the QP is not strictly "
+                        "convex (need w_accel > 0 or w_jerk > 0)");
+    double g[HORIZON], b[NROW], lo, hi, u_free[HORIZON], u[HORIZON], slack[NROW], y[NROW];
+    unsigned char freeset[NROW];
+    vectors(p, c, s, x0, a_ref, dt, g, b, &lo, &hi);
+    memcpy(y, s->y, sizeof y);
+    memcpy(freeset, s->free, sizeof freeset);
     double t0 = now_s();
-    if (!err) err = osqp_solve(&mpc_solver);
+    cholesky_solve(c->h_chol, g, u_free);
+    for (int r = 0; r < HORIZON; r++) u_free[r] = -u_free[r];
+    int iterations;
+    as_solve(c->a, c->k, u_free, b, c->y_ub, c->present, y, freeset, (int)p->max_iter, u,
+             slack, &iterations);
     res->solve_time_s = now_s() - t0;
-    double z[NZ], lam_x[NZ], lam_a[NCON];
-    memcpy(z, mpc_solver.solution->x, sizeof z);
-    memcpy(lam_a, mpc_solver.solution->y, sizeof lam_a);
-    memcpy(lam_x, mpc_solver.solution->y + NCON, sizeof lam_x);
-    s->rho = loaded.rho = mpc_solver.settings->rho; /* adapted during the solve */
-    int status = err ? STATUS_FAILED
-                     : classify(p, z, lam_x, lam_a, g, lba, uba, lbx, ubx);
-    pthread_mutex_unlock(&solver_lock);
-
+    int status = classify(p, c, g, b, u, y);
     if (status == STATUS_FAILED) { /* maximum braking, flagged; the next solve starts cold */
         s->u_prev = p->a_min;
-        memset(s->z, 0, sizeof s->z);
-        memset(s->lam_a, 0, sizeof s->lam_a);
-        memset(s->lam_x, 0, sizeof s->lam_x);
+        cold_start(s);
         s->last_status = STATUS_FAILED, s->last_fallback = 1;
         res->a_cmd = p->a_min, res->status = STATUS_FAILED, res->fallback = 1;
         return fmi2OK;
     }
-    double u0 = fmin(fmax(z[IU], lo), hi);
-    memcpy(s->z, z, sizeof z);
-    memcpy(s->lam_x, lam_x, sizeof lam_x);
-    memcpy(s->lam_a, lam_a, sizeof lam_a);
+    double u0 = fmin(fmax(u[0], lo), hi);
+    memcpy(s->u, u, sizeof u);
+    memcpy(s->x0, x0, sizeof s->x0);
+    for (int i = 0; i < NROW; i++) s->slack[i] = c->present[i] ? slack[i] : 0.0;
+    memcpy(s->y, y, sizeof y);
+    memcpy(s->free, freeset, sizeof freeset);
     s->u_prev = u0;
     s->last_status = status, s->last_fallback = 0;
     res->a_cmd = u0, res->status = status, res->fallback = 0;
@@ -244,11 +206,19 @@ static fmi2Status mpc_step(Instance *inst, const Params *p, double dt_s, const d
 
 /* ---- FMI side: controller_fmu.MilController -------------------------------------------- */
 fmi2Status model_instantiate(Instance *inst) {
-    (void)inst;
+    ModelConst *c = calloc(1, sizeof *c);
+    if (c) c->qp[0] = calloc(1, sizeof(Condensed)), c->qp[1] = calloc(1, sizeof(Condensed));
+    inst->k = c;
+    if (!c || !c->qp[0] || !c->qp[1])
+        return mil_fail(inst, fmi2Error, "MPC: out of memory for the QP's data");
     return fmi2OK;
 }
 
-void model_free(Instance *inst) { (void)inst; }
+void model_free(Instance *inst) {
+    if (inst->k) free(inst->k->qp[0]), free(inst->k->qp[1]);
+    free(inst->k);
+    inst->k = NULL;
+}
 
 static fmi2Status check_params(Instance *inst, const Params *p) {
     const char *positive[] = {"ts_s", "tau_s", "jerk_max_mps3", "eps_abs", "eps_rel"};
@@ -295,9 +265,10 @@ fmi2Status model_exit_initialization(Instance *inst) {
     ModelState *s = &inst->d.s;
     memset(s, 0, sizeof *s);
     s->last_status = STATUS_SOLVED;
-    s->rho = RHO_INITIAL;
-    discretize(p.tau, p.ts, s->ad);
     remember_tunables(inst);
+    if (!qp_for(inst, &p, 1, V(use_ref) != 0.0)) /* the QP of the target mode now */
+        return mil_fail(inst, fmi2Error, "invalid MPC parameters: the QP is not strictly "
+                        "convex (need w_accel > 0 or w_jerk > 0)");
     return fmi2OK;
 }
 
@@ -333,8 +304,7 @@ fmi2Status model_do_step(Instance *inst, double t_s, double h_s) {
         mil_log(inst, fmi2OK, LOG_EVENTS, "settings changed at t=%.3f s: v_set_mps=%g, "
                 "time_gap_s=%g, standstill_m=%g", t_s, V(v_set_mps), V(time_gap_s),
                 V(standstill_m));
-        remember_tunables(inst);
-        s->rho = RHO_INITIAL; /* a new QP, as the Python core's rebuild */
+        remember_tunables(inst); /* the QP is rebuilt (qp_for), the warm start kept */
     }
     Params p = params_of(inst);
     double ref[HORIZON];

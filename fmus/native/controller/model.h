@@ -1,29 +1,29 @@
-/* Native controller: the MPC of fmus/controller/controller_core.py with an embedded OSQP. */
+/* Native controller: the MPC of fmus/controller/controller_core.py, its condensed QP
+ * solved by the same active-set method (active_set.c). */
 #ifndef MIL_CONTROLLER_MODEL_H
 #define MIL_CONTROLLER_MODEL_H
 
 #include "qp_layout.h" /* generated from controller_core */
 
-/* Everything a solve depends on besides the inputs (the MPC's "params" and mode): the
- * solver workspace is rebuilt from it whenever it differs from what is loaded. */
+/* Everything a solve depends on besides the inputs and parameters (copied with the FMU
+ * state): the warm start, the last plan and the sample clock. */
 typedef struct {
-    double values[32]; /* QP-shaping parameters, see qp_params() */
-    int has_target, use_ref;
-    double rho;        /* OSQP's (adapted) step size */
-} SolverConfig;
-
-typedef struct {
-    double z[NZ], lam_x[NZ], lam_a[NCON]; /* warm start: last solution and multipliers */
+    double y[NROW];            /* the rows' multipliers (warm start) */
+    unsigned char free[NROW];  /* the active set's free rows (warm start) */
+    double u[HORIZON], x0[N_STATES], slack[NROW]; /* the last plan (predicted()) */
     double u_prev;
     int started, last_status, last_fallback;
     double clock_s, next_sample_s, solved_at_s;
-    double tunable[3];  /* v_set_mps, time_gap_s, standstill_m the QP was built with */
-    double rho;         /* OSQP step size after the last solve */
-    double ad[N_STATES][N_STATES + 1]; /* [Ad | Bd] at ts_s */
+    double tunable[3];  /* v_set_mps, time_gap_s, standstill_m last seen */
 } ModelState;
 
+struct Condensed;
+/* Derived data, a function of the parameters and the mode alone (not part of a state):
+ * the condensed QP of each target mode, rebuilt when its key differs. */
 typedef struct {
-    int unused;
+    double key[2][32];  /* the parameters and use_ref each QP was built for */
+    int valid[2];
+    struct Condensed *qp[2]; /* [has_target] */
 } ModelConst;
 
 #endif

@@ -1,4 +1,4 @@
-/* The QP's data of the native controller (qp_data.c): what controller_core builds. */
+/* The MPC's condensed QP for the native controller (qp_data.c), as controller_qp builds it. */
 #ifndef MIL_CONTROLLER_QP_DATA_H
 #define MIL_CONTROLLER_QP_DATA_H
 
@@ -11,20 +11,23 @@ typedef struct {
     double eps_abs, eps_rel, max_iter, sample_period, max_spacing_error;
 } Params;
 
-/* Index of state i at horizon step k (1-based) in the decision vector. */
-int ix(int k, int i);
+/* controller_qp.Condensed: min 0.5 u'Hu + g'u, rows a u <= b (+ slack on soft rows) with
+ * g = g0 + g_x0 x0 + g_u_prev u_prev + g_ref a_ref, b = b0 + b_x0 x0; row-major arrays. */
+typedef struct Condensed {
+    double h[HORIZON * HORIZON], h_chol[HORIZON * HORIZON];
+    double g0[HORIZON], g_x0[HORIZON * N_STATES], g_u_prev[HORIZON];
+    double g_ref[HORIZON * HORIZON];
+    double a[NROW * HORIZON], b0[NROW], b_x0[NROW * N_STATES], y_ub[NROW];
+    unsigned char present[NROW];
+    double k[NROW * HORIZON]; /* A H^-1 */
+    double phi[HORIZON * N_STATES * N_STATES], gamma[HORIZON * N_STATES * HORIZON];
+} Condensed;
+
 /* Exact zero-order-hold discretisation: ad[i][0..3] = Ad, ad[i][4] = Bd. */
 void discretize(double tau, double ts, double ad[N_STATES][N_STATES + 1]);
-/* Values of the upper-triangular Hessian P in its generated sparsity. */
-void hessian_values(const Params *p, int has_target, int use_ref, double *px);
-/* Values of [A; I] in its generated sparsity. */
-void constraint_values(const Params *p, double ad[N_STATES][N_STATES + 1], double *ax);
-void linear_cost(const Params *p, int has_target, double g[NZ]);
-/* Bounds of the QP (lba/uba over the NCON rows, lbx/ubx over NZ), before the measured state. */
-void base_bounds(const Params *p, int has_target, double *lba, double *uba, double *lbx,
-                 double *ubx);
-/* The bounds as OSQP takes them (l <= [A; I] z <= u, infinities clipped to OSQP_INFTY). */
-void osqp_bounds(const double *lba, const double *uba, const double *lbx, const double *ubx,
-                 double *l, double *u);
+/* The condensed QP of a mode; 0 if H is not positive definite. */
+int condense(const Params *p, int has_target, int use_ref, Condensed *c);
+/* (L L')^-1 rhs for the lower factor L (HORIZON x HORIZON). */
+void cholesky_solve(const double *l, const double *rhs, double *x);
 
 #endif
