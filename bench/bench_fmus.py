@@ -8,7 +8,7 @@ MPC's solve-time distribution in closed loop over the shipped scenarios.
    interleaved step by step so that both see the same machine load; medians, ratio
    FMU / core and the FMI overhead (FMU - core). Targets: overhead <= 30 us per FMU,
    predictor <= 200 us per step.
-2. MPC solve time (OSQP wall time inside the core) over the closed loop of the controller
+2. MPC solve time (the active-set solve's wall time inside the core) over the closed loop of the controller
    core with the plant core along each scenario's replayed vehicles, with and without
    the predictor's reference: median, p99, max. Target: median <= 1 ms, p99 <= 3 ms at a
    horizon of 3 s. Without shipped scenarios it falls back to a grid of synthetic cut-ins
@@ -317,7 +317,7 @@ def main(argv=None) -> int:
         print("  targets: FMI overhead <= 30 us per FMU; predictor <= 200 us per step\n")
 
         p = MpcParams()
-        print(f"MPC solve time (OSQP wall time inside the core; horizon {p.horizon_steps} x "
+        print(f"MPC solve time (active-set wall time inside the core; horizon {p.horizon_steps} x "
               f"{p.ts_s} s = {p.horizon_steps * p.ts_s:g} s), closed loop with the plant core; "
               "cpu = thread CPU time of the whole MPC step (insensitive to other processes):")
         for use_ref in (False, True):

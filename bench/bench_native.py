@@ -6,7 +6,7 @@
    each FMU, Python vs native, interleaved blocks on the same inputs; and the cost of one
    FMI call (fmi2GetReal of one value) from C-level ctypes. Targets: predictor step
    <= 30 us native (Python: 107 us), FMI overhead per call <= 2 us.
-2. MPC solve time (measured inside each FMU: OSQP's solve) over the closed loop of the
+2. MPC solve time (measured inside each FMU: the active-set solve) over the closed loop of the
    shipped scenarios (lstm_mpc), median / p99 / max. Target: median <= 0.2 ms, p99 <= 1 ms.
 3. Closed-loop real-time factor per shipped system: Python FMUs and native FMUs through
    mil's master (fmpy), and the native FMUs in libcosim (C++ master, the SSP export of the

@@ -45,15 +45,15 @@ PARAMETERS = {
     "max_spacing_error_m": ("m", "a target farther than the desired gap plus this is planned "
                             "as if it were this far (keeps far targets from pulling the SV "
                             "beyond the set speed)"),
-    "eps_abs": ("1", "OSQP absolute tolerance"),
-    "eps_rel": ("1", "OSQP relative tolerance"),
+    "eps_abs": ("1", "absolute tolerance of the KKT check that labels a solution solved"),
+    "eps_rel": ("1", "relative tolerance of the KKT check that labels a solution solved"),
 }
 #: Settings a driver changes while driving: FMI variability "tunable", applied at the next
 #: doStep (the QP is rebuilt then, in tens of milliseconds; the warm start is kept).
 TUNABLE = ("v_set_mps", "time_gap_s", "standstill_m")
 INTEGER_PARAMETERS = {
     "horizon_steps": "number of MPC steps in the horizon (horizon = ts_s * horizon_steps)",
-    "max_iter": "OSQP iteration limit",
+    "max_iter": "iteration limit of the active-set QP solver",
 }
 OUTPUTS = tuple(adapter.OUTPUT_START)
 
@@ -61,7 +61,7 @@ OUTPUTS = tuple(adapter.OUTPUT_START)
 class MilController(fmi_base.DeclaredSlave):
     """The controller FMU: the MPC core behind FMI 2.0 co-simulation (variables: docs/fmus.md)."""
     description = ("Linear MPC adaptive cruise controller (constant time gap, ISO 15622 "
-                   "limits, soft safety constraints, OSQP via CasADi, warm start)")
+                   "limits, soft safety constraints, exact active-set QP solver, warm start)")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

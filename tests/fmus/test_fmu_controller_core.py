@@ -144,7 +144,7 @@ def test_state_round_trip_restores_the_sample_clock():
 
 
 def test_solver_failure_falls_back_to_maximum_braking():
-    p = MpcParams(max_iter=1)  # OSQP cannot converge in one iteration
+    p = MpcParams(max_iter=1)  # the active set cannot reach the optimum in one iteration
     ctl = MpcController(p)
     r = ctl.step(10.0, -5.0, 30.0, 0.0, True)
     assert r.status == STATUS_FAILED and r.fallback

@@ -220,8 +220,8 @@ def test_native_controller_in_a_clean_c_host(host, native_fmu_paths, tmp_path):
 
 
 def test_two_native_controllers_do_not_disturb_each_other(native_fmu_paths):
-    """One OSQP workspace per process: interleaved instances in different modes and
-    settings give what each gives alone."""
+    """Each instance keeps its own QP data and warm start: interleaved instances in
+    different modes and settings give what each gives alone."""
     inputs, names, _ = CASES["controller"]
     settings = [{"use_ref": True}, {"use_ref": False, "time_gap_s": 2.0, "w_jerk": 1.0}]
     alone = []

@@ -1,6 +1,6 @@
 """The native FMUs in libcosim (libcosimpy, a C++ master, no Python in the FMUs) give what
 the same Jacobi scheme gives driving them through fmpy (to 1e-9); and stay close to the
-Python FMUs' closed loop (the MPCs' OSQP builds differ: docs/fmus.md)."""
+Python FMUs' closed loop (the same MPC solver; the predictor within 1e-5)."""
 from __future__ import annotations
 
 import numpy as np
@@ -54,5 +54,7 @@ def test_native_fmus_in_libcosim(native_fmu_paths, fmu_paths):
     np.testing.assert_allclose(native, _run_fmpy_jacobi(native_fmu_paths), rtol=1e-9,
                                atol=1e-9)
     python = _run_libcosim(fmu_paths)
-    assert np.max(np.abs(native[:, 3] - python[:, 3])) < 0.05  # command [m/s^2]
-    assert np.max(np.abs(native[:, 2] - python[:, 2])) < 0.05  # gap [m]
+    # the same exact MPC solver in both (measured: 9e-10 m/s^2, 1e-10 m; the predictors
+    # differ by ~1e-7)
+    assert np.max(np.abs(native[:, 3] - python[:, 3])) < 1e-6  # command [m/s^2]
+    assert np.max(np.abs(native[:, 2] - python[:, 2])) < 1e-6  # gap [m]
