@@ -8,6 +8,7 @@
    <= 30 us native (Python: 107 us), FMI overhead per call <= 2 us.
 2. MPC solve time (measured inside each FMU: the active-set solve) over the closed loop of the
    shipped scenarios (lstm_mpc), median / p99 / max. Target: median <= 0.2 ms, p99 <= 1 ms.
+   Then command parity: the native loops' controller inputs into the Python core.
 3. Closed-loop real-time factor per shipped system: Python FMUs and native FMUs through
    mil's master (fmpy), and the native FMUs in libcosim (C++ master, the SSP export of the
    same system and scenario). Target: lstm_mpc native >= 500x real time on one core. Then
@@ -192,6 +193,31 @@ def solve_times(python: dict, native: dict, scenarios: list[Path]) -> None:
         print(f"{label:8} {len(ms):7d} {np.median(ms):10.3f} {np.percentile(ms, 99):8.3f} "
               f"{ms.max():8.3f}")
     replay_cpu(native["controller"], replays)
+    command_parity(replays)
+
+
+def command_parity(replays: list) -> None:
+    """The native closed loops' controller inputs into the Python controller core (through
+    its adapter, as the Python FMU calls it): |a_cmd Python - a_cmd native| per step."""
+    from fmus.controller import controller_adapter
+    from mil.scenario import load_scenario
+
+    diffs = []
+    for path, outputs in replays:
+        v_set = load_scenario(path).sv.v_set_mps or 30.0
+        step = controller_adapter.ControllerAdapter(
+            controller_adapter.make_controller({"v_set_mps": v_set})).step
+        refs = np.column_stack([outputs[f"predictor.a_pred_{k}"] for k in range(1, 31)])
+        native_cmd = outputs["controller.a_cmd_mps2"]
+        for k in range(len(native_cmd) - 1):  # inputs at step k -> command after it
+            out = step(outputs["plant.gap_m"][k], outputs["plant.v_rel_mps"][k],
+                       outputs["plant.v_mps"][k], outputs["plant.a_mps2"][k],
+                       bool(outputs["plant.has_target"][k]), refs[k], 0.04)
+            diffs.append(abs(out["a_cmd_mps2"] - native_cmd[k + 1]))
+    d = np.array(diffs)
+    print(f"command parity, the same inputs into the Python core ({len(d)} steps): "
+          f"|a_cmd Python - native| median {np.median(d):.1e}, p99 "
+          f"{np.percentile(d, 99):.1e}, max {d.max():.1e} m/s2; > 1e-6 at {int(np.sum(d > 1e-6))}")
 
 
 def replay_cpu(controller: Path, replays: list) -> None:

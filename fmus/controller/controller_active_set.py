@@ -74,6 +74,23 @@ class _Factor:
         self.rows.append(i)
         return True
 
+    def start(self, rows: list[int]) -> list[int]:
+        """F = rows (the warm start), factored at once where they are independent (the
+        same factor as adding them one by one, to rounding); else one by one, dropping
+        the dependent ones. Returns the rows dropped."""
+        f = len(rows)
+        if 0 < f <= self.a.shape[1]:
+            m_ff = self.k[rows] @ self.a[rows].T
+            try:
+                l_ = np.linalg.cholesky(0.5 * (m_ff + m_ff.T))
+            except np.linalg.LinAlgError:
+                l_ = None
+            if l_ is not None and np.all(np.diag(l_) ** 2 > DEPENDENCE_TOL * np.diag(m_ff)):
+                self.l[:f, :f] = l_
+                self.rows = list(rows)
+                return []
+        return [r for r in rows if not self.try_add(r)]
+
     def remove(self, i: int) -> list[int]:
         """Drop row i from F: the factor's rows before i stay, the rows after it are
         added again in order (independent: a subset of an independent set); returns the
@@ -90,19 +107,14 @@ class _Factor:
 
 
 def _forward(l_: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """L^-1 rhs, L lower triangular (row by row, as the C version)."""
-    x = np.zeros(len(rhs))
-    for r in range(len(rhs)):
-        x[r] = (rhs[r] - l_[r, :r] @ x[:r]) / l_[r, r]
-    return x
+    """L^-1 rhs, L lower triangular (LAPACK's solve: numpy has no triangular one, and a
+    Python loop over the rows costs more at these sizes)."""
+    return np.linalg.solve(l_, rhs) if len(rhs) else np.zeros(0)
 
 
 def _backward(l_: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """L'^-1 rhs."""
-    x = np.zeros(len(rhs))
-    for r in range(len(rhs) - 1, -1, -1):
-        x[r] = (rhs[r] - l_[r + 1:, r] @ x[r + 1:]) / l_[r, r]
-    return x
+    return np.linalg.solve(l_.T, rhs) if len(rhs) else np.zeros(0)
 
 
 def _leave(factor: _Factor, j: int, y: np.ndarray, ub: np.ndarray,
@@ -140,9 +152,8 @@ def solve(a: np.ndarray, k: np.ndarray, u_free: np.ndarray, b: np.ndarray, ub: n
     ``present``: rows of this problem; ``y0``, ``free0``: the warm start."""
     y = np.where(present, np.clip(y0, 0.0, ub), 0.0)
     factor = _Factor(a, k, a.shape[1])
-    for i in np.flatnonzero(free0 & present):
-        if not factor.try_add(int(i)):
-            y[i] = 0.0
+    for i in factor.start([int(i) for i in np.flatnonzero(free0 & present)]):
+        y[i] = 0.0
     in_f = np.zeros(len(y), dtype=bool)
     in_f[factor.rows] = True
     y[~in_f & present & (y < ub)] = 0.0  # a row not in F sits at a bound

@@ -49,8 +49,10 @@ def _arrays(core: predictor_core.LstmPredictor) -> list[np.ndarray]:
     """The weight arrays in the order native/predictor/model.c reads them."""
     # every matrix transposed (input-major): the C products stream one input's column at a
     # time and vectorise over the outputs
+    dtype = _dense_weight_dtype(core)
+
     def t64(w: np.ndarray) -> np.ndarray:
-        return np.ascontiguousarray(w.T, dtype=np.float64)
+        return np.ascontiguousarray(w.T, dtype=dtype)
 
     out = [t64(core._w_in), core._b_in.astype(np.float64)]
     for i in range(core.lstm_layers):
@@ -60,6 +62,16 @@ def _arrays(core: predictor_core.LstmPredictor) -> list[np.ndarray]:
         out += [t64(core._w_mid), core._b_mid.astype(np.float64)]
     out += [t64(core._w_out), core._b_out.astype(np.float64)]
     return out
+
+
+def _dense_weight_dtype(core: predictor_core.LstmPredictor) -> type:
+    """float32 storage for the dense layers' weight matrices (fc_in, head) when every
+    value is a float32 (weights trained in float32): the C converts each to float64 before
+    the float64 product, so the outputs are the same bit for bit at half the memory
+    traffic; float64 otherwise."""
+    mats = [core._w_in, core._w_out] + ([core._w_mid] if core.head_units else [])
+    exact = all(np.array_equal(m.astype(np.float32).astype(np.float64), m) for m in mats)
+    return np.float32 if exact else np.float64
 
 
 def _c_double(x: float) -> str:
@@ -84,6 +96,8 @@ def dims_header(core: predictor_core.LstmPredictor, n_weight_bytes: int) -> str:
         f"#define SAMPLE_TIME_S {core.sample_time_s!r}",
         f'#define WEIGHTS_FILE "lstm/{WEIGHTS_FILE}"', f"#define WEIGHTS_MAGIC {MAGIC}u",
         f"#define WEIGHTS_BYTES {n_weight_bytes}ull",
+        "/* storage of the dense layers' weight matrices (float: they are all float32) */",
+        f"#define DENSE_WEIGHT_T {'float' if _dense_weight_dtype(core) is np.float32 else 'double'}",
         "/* feature codes: index in predictor_core.FEATURE_VOCABULARY */",
         *(f"#define FEAT_{name.upper()} {i}" for i, name in enumerate(vocab)),
         f"#define D_CLIP_M {float(predictor_core.D_CLIP_M)!r}",
@@ -108,14 +122,19 @@ def dims_header(core: predictor_core.LstmPredictor, n_weight_bytes: int) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _padded(data: bytes) -> bytes:
+    """Each array starts at a multiple of 8 bytes (the C reads the doubles aligned)."""
+    return data + b"\0" * (-len(data) % 8)
+
+
 def generate(python_fmu: Path, stage: Path) -> None:
     """Write sources/lstm_dims.h and resources/lstm/native_weights.bin into ``stage``."""
     with tempfile.TemporaryDirectory() as tmp, zipfile.ZipFile(python_fmu) as zf:
         for name in (predictor_core.WEIGHTS_FILE, predictor_core.META_FILE):
             (Path(tmp) / name).write_bytes(zf.read(f"resources/lstm/{name}"))
         core = predictor_core.LstmPredictor.load(tmp)
-    blob = b"".join(np.ascontiguousarray(a).astype(a.dtype.newbyteorder("<")).tobytes()
-                    for a in _arrays(core))
+    blob = b"".join(_padded(np.ascontiguousarray(a).astype(a.dtype.newbyteorder("<"))
+                            .tobytes()) for a in _arrays(core))
     header = np.array([MAGIC, len(blob)], dtype="<u8").tobytes()
     folder = stage / "resources" / "lstm"
     folder.mkdir(parents=True, exist_ok=True)

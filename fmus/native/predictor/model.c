@@ -48,8 +48,10 @@ fmi2Status model_instantiate(Instance *inst) {
     fclose(f);
     k->blob = blob;
     char *p = blob;
-#define TAKE(ptr, type, count) (ptr = (type *)p, p += sizeof(type) * (size_t)(count))
-    TAKE(k->w_in, double, FC_UNITS * N_FEATURES);
+/* each array padded to a multiple of 8 bytes (generate.py) */
+#define TAKE(ptr, type, count) \
+    (ptr = (type *)p, p += (sizeof(type) * (size_t)(count) + 7) / 8 * 8)
+    TAKE(k->w_in, DENSE_WEIGHT_T, FC_UNITS * N_FEATURES);
     TAKE(k->b_in, double, FC_UNITS);
     for (int i = 0; i < LSTM_LAYERS; i++) {
         int n_in = (i == 0 ? FC_UNITS : HIDDEN) + HIDDEN;
@@ -58,11 +60,11 @@ fmi2Status model_instantiate(Instance *inst) {
     }
     int head_in = HIDDEN;
     if (HEAD_UNITS) {
-        TAKE(k->w_mid, double, HEAD_UNITS * HIDDEN);
+        TAKE(k->w_mid, DENSE_WEIGHT_T, HEAD_UNITS * HIDDEN);
         TAKE(k->b_mid, double, HEAD_UNITS);
         head_in = HEAD_UNITS;
     }
-    TAKE(k->w_out, double, N_OUT * head_in);
+    TAKE(k->w_out, DENSE_WEIGHT_T, N_OUT * head_in);
     TAKE(k->b_out, double, N_OUT);
 #undef TAKE
     if ((size_t)(p - blob) != WEIGHTS_BYTES) {
@@ -121,16 +123,18 @@ static void matvec_t(const float *restrict w_t, const float *restrict x, int n_i
     MATVEC_BLOCK(float, 1)
 }
 
-/* y = act(W x + b) in float64 with W input-major (w_t[j][r]) */
+/* y = act(W x + b) in float64 with W input-major (w_t[j][r]); a float weight is widened
+ * to float64 exactly, so the product is the same as with double storage */
 MIL_CLONES
-static void dense_t(const double *restrict w_t, const double *restrict b,
+static void dense_t(const DENSE_WEIGHT_T *restrict w_t, const double *restrict b,
                     const double *restrict x, int n_in, int n_out, int relu,
                     double *restrict y) {
     int r0 = 0;
     for (int r = 0; r < n_out; r++) y[r] = 0.0;
     for (int j = 0; j < n_in; j++) {
-        const double xj = x[j], *col = w_t + (size_t)j * n_out;
-        for (int r = 0; r < n_out; r++) y[r] += col[r] * xj;
+        const double xj = x[j];
+        const DENSE_WEIGHT_T *col = w_t + (size_t)j * n_out;
+        for (int r = 0; r < n_out; r++) y[r] += (double)col[r] * xj;
     }
     for (int r = 0; r < n_out; r++) {
         double v = y[r] + b[r];

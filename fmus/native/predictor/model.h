@@ -10,10 +10,11 @@ typedef struct {
 } ModelState;
 
 typedef struct {
-    double *w_in, *b_in;                              /* fc_in, float64, input-major */
+    DENSE_WEIGHT_T *w_in; double *b_in;               /* fc_in, input-major */
     float *w_cat_t[LSTM_LAYERS];                      /* [in + hidden][4 hidden], float32 */
     double *b[LSTM_LAYERS];                           /* gate bias, pre-scaled */
-    double *w_mid, *b_mid, *w_out, *b_out;            /* head, input-major (w_out de-normalised) */
+    DENSE_WEIGHT_T *w_mid, *w_out;                    /* head, input-major (w_out de-normalised) */
+    double *b_mid, *b_out;
     void *blob;
 } ModelConst;
 
