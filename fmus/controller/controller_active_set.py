@@ -48,12 +48,15 @@ class Solution:
 
 
 class _Factor:
-    """Cholesky factor L of M_FF for an ordered free set F, M_ij = a_i . k_j."""
+    """Cholesky factor L of M_FF for an ordered free set F, M_ij = a_i . k_j, kept with its
+    inverse (both grow by a row per added row; the C keeps L alone and substitutes: at these
+    sizes numpy's per-call cost, not the arithmetic, decides)."""
 
     def __init__(self, a: np.ndarray, k: np.ndarray, capacity: int):
         self.a, self.k = a, k
         self.rows: list[int] = []
         self.l = np.zeros((capacity, capacity))
+        self.l_inv = np.zeros((capacity, capacity))
 
     def column(self, i: int) -> np.ndarray:
         return self.k[self.rows] @ self.a[i] if self.rows else np.zeros(0)
@@ -63,14 +66,15 @@ class _Factor:
         f = len(self.rows)
         if f >= self.a.shape[1]:  # n independent rows span the command space
             return False
-        m_fi = self.column(i)
-        w = _forward(self.l[:f, :f], m_fi)
+        l_inv = self.l_inv[:f, :f]
+        w = l_inv @ self.column(i)  # L^-1 M_Fi
         m_ii = float(self.a[i] @ self.k[i])
         schur = m_ii - float(w @ w)
         if not schur > DEPENDENCE_TOL * m_ii:
             return False
-        self.l[f, :f] = w
-        self.l[f, f] = np.sqrt(schur)
+        s = np.sqrt(schur)
+        self.l[f, :f], self.l[f, f] = w, s
+        self.l_inv[f, :f], self.l_inv[f, f] = -(w @ l_inv) / s, 1.0 / s
         self.rows.append(i)
         return True
 
@@ -87,14 +91,15 @@ class _Factor:
                 l_ = None
             if l_ is not None and np.all(np.diag(l_) ** 2 > DEPENDENCE_TOL * np.diag(m_ff)):
                 self.l[:f, :f] = l_
+                self.l_inv[:f, :f] = np.linalg.solve(l_, np.eye(f))
                 self.rows = list(rows)
                 return []
         return [r for r in rows if not self.try_add(r)]
 
     def remove(self, i: int) -> list[int]:
-        """Drop row i from F: the factor's rows before i stay, the rows after it are
-        added again in order (independent: a subset of an independent set); returns the
-        rows that rounding made dependent all the same (dropped too)."""
+        """Drop row i from F: the factor's rows before i stay (so do its inverse's), the
+        rows after it are added again in order (independent: a subset of an independent
+        set); returns the rows that rounding made dependent all the same (dropped too)."""
         pos = self.rows.index(i)
         rest = self.rows[pos + 1:]
         del self.rows[pos:]
@@ -103,18 +108,8 @@ class _Factor:
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """M_FF^-1 rhs."""
         f = len(self.rows)
-        return _backward(self.l[:f, :f], _forward(self.l[:f, :f], rhs))
-
-
-def _forward(l_: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """L^-1 rhs, L lower triangular (LAPACK's solve: numpy has no triangular one, and a
-    Python loop over the rows costs more at these sizes)."""
-    return np.linalg.solve(l_, rhs) if len(rhs) else np.zeros(0)
-
-
-def _backward(l_: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """L'^-1 rhs."""
-    return np.linalg.solve(l_.T, rhs) if len(rhs) else np.zeros(0)
+        l_inv = self.l_inv[:f, :f]
+        return l_inv.T @ (l_inv @ rhs)
 
 
 def _leave(factor: _Factor, j: int, y: np.ndarray, ub: np.ndarray,
@@ -127,21 +122,44 @@ def _leave(factor: _Factor, j: int, y: np.ndarray, ub: np.ndarray,
         y[r] = ub[r] if ub[r] - y[r] < y[r] else 0.0
 
 
+def _null_step(factor: _Factor, i: int, y: np.ndarray, ub: np.ndarray,
+               in_f: np.ndarray) -> int:
+    """Row i, violated, depends on F: move along the null direction of M (M d = 0 on F and
+    i; the dual objective falls linearly) until a multiplier reaches a bound. Returns 1 if
+    i joined F (a step to the minimum over F is due), 0 if y_i went from one bound to the
+    other, -1 if nothing bounds the move (the hard rows cannot all hold)."""
+    sigma = 1.0 if y[i] == 0.0 else -1.0
+    d_f = -sigma * factor.solve(factor.column(i))
+    t, j = _ratio(y, ub, factor.rows, d_f, ub[i])
+    if not np.isfinite(t):
+        return -1
+    y[factor.rows] += t * d_f
+    y[i] += sigma * t
+    if j < 0:
+        y[i] = ub[i] if sigma > 0 else 0.0
+        return 0
+    y[j] = 0.0 if d_f[factor.rows.index(j)] < 0 else ub[j]
+    _leave(factor, j, y, ub, in_f)  # j leaves F, and i, now independent of F, joins it
+    if not factor.try_add(i):
+        return -1
+    in_f[i] = True
+    return 1
+
+
 def _ratio(y: np.ndarray, ub: np.ndarray, rows: list[int], d: np.ndarray,
            limit: float) -> tuple[float, int]:
     """Largest t <= limit with 0 <= y_rows + t d <= ub_rows, and the row that stops it
-    (-1: none)."""
-    t, blocking = limit, -1
-    for j, dj in zip(rows, d):
-        if dj < 0.0:
-            tj = y[j] / -dj
-        elif dj > 0.0:
-            tj = (ub[j] - y[j]) / dj
-        else:
-            continue
-        if tj < t:
-            t, blocking = tj, j
-    return max(t, 0.0), blocking
+    (-1: none; the first of equals)."""
+    if not rows:
+        return max(limit, 0.0), -1
+    yr, tj = y[rows], np.full(len(d), np.inf)
+    down, up = d < 0.0, d > 0.0
+    tj[down] = yr[down] / -d[down]
+    tj[up] = (ub[rows][up] - yr[up]) / d[up]
+    r = int(np.argmin(tj))
+    if tj[r] < limit:
+        return max(float(tj[r]), 0.0), rows[r]
+    return max(limit, 0.0), -1
 
 
 def solve(a: np.ndarray, k: np.ndarray, u_free: np.ndarray, b: np.ndarray, ub: np.ndarray,
@@ -160,47 +178,29 @@ def solve(a: np.ndarray, k: np.ndarray, u_free: np.ndarray, b: np.ndarray, ub: n
     need_step, converged, it = bool(factor.rows), False, 0
     while it < max_iter:
         it += 1
-        nz = np.flatnonzero(y)
-        u = u_free - k[nz].T @ y[nz]
+        u = u_free - y @ k  # the whole product: cheaper than picking the nonzero rows
         slack = b - a @ u
-        if need_step:  # to the minimum over F: M_FF p = -slack_F
-            p = factor.solve(-slack[factor.rows])
-            t, j = _ratio(y, ub, factor.rows, p, 1.0)
-            y[factor.rows] += t * p
-            if j >= 0:  # a multiplier reached its bound: it leaves F
-                y[j] = 0.0 if p[factor.rows.index(j)] < 0 else ub[j]
-                _leave(factor, j, y, ub, in_f)
-            else:
-                need_step = False
-            continue
-        viol = np.where(y > 0.0, slack, -slack)  # at 0: -slack; saturated (y = ub): slack
-        viol[in_f | ~present] = -np.inf
-        i = int(np.argmax(viol))
-        if not viol[i] > OPT_TOL:
-            converged = True
-            break
-        if factor.try_add(i):
-            in_f[i] = True
-            need_step = True
-            continue
-        # row i depends on F: move along the null direction of M (M d = 0 on F and i; the
-        # dual objective falls linearly) until a multiplier reaches a bound
-        sigma = 1.0 if y[i] == 0.0 else -1.0
-        d_f = -sigma * factor.solve(factor.column(i))
-        t, j = _ratio(y, ub, factor.rows, d_f, ub[i])
-        if not np.isfinite(t):  # the hard rows cannot all hold
-            break
-        y[factor.rows] += t * d_f
-        y[i] += sigma * t
-        if j >= 0:  # j leaves F, and i, now independent of F, joins it
-            y[j] = 0.0 if d_f[factor.rows.index(j)] < 0 else ub[j]
-            _leave(factor, j, y, ub, in_f)
-            if not factor.try_add(i):
+        if not need_step:  # at the minimum over F: free the most violated row
+            viol = np.where(y > 0.0, slack, -slack)  # at 0: -slack; saturated: slack
+            viol[in_f | ~present] = -np.inf
+            i = int(np.argmax(viol))
+            if not viol[i] > OPT_TOL:
+                converged = True
                 break
-            in_f[i] = True
-            need_step = True  # row i's slack is not 0 yet
-        else:  # row i went from one bound to the other
-            y[i] = ub[i] if sigma > 0 else 0.0
-    nz = np.flatnonzero(y)
-    u = u_free - k[nz].T @ y[nz]
+            if not factor.try_add(i):
+                status = _null_step(factor, i, y, ub, in_f)
+                if status < 0:
+                    break
+                need_step = status > 0
+                continue
+            in_f[i] = True  # then the step below, from this slack
+        # to the minimum over F: M_FF p = -slack_F
+        p = factor.solve(-slack[factor.rows])
+        t, j = _ratio(y, ub, factor.rows, p, 1.0)
+        y[factor.rows] += t * p
+        need_step = j >= 0
+        if need_step:  # a multiplier reached its bound: it leaves F
+            y[j] = 0.0 if p[factor.rows.index(j)] < 0 else ub[j]
+            _leave(factor, j, y, ub, in_f)
+    u = u_free - y @ k
     return Solution(u, y, in_f, b - a @ u, it, converged)

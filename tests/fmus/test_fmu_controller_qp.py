@@ -180,10 +180,10 @@ def test_warm_start_from_a_dependent_free_set_is_repaired():
 
 
 def test_infeasible_hard_rows_are_reported():
-    """u <= -1 and u >= 1: no solution; the solver says so instead of looping."""
-    h, g = np.eye(1), np.zeros(1)
+    """u <= -1 and u >= 1 (H = 1, g = 0): no solution; the solver says so instead of
+    looping."""
     a, b = np.array([[1.0], [-1.0]]), np.array([-1.0, -1.0])
-    sol = active_set.solve(a, a.copy(), -g, b, np.full(2, np.inf), np.ones(2, bool),
+    sol = active_set.solve(a, a.copy(), np.zeros(1), b, np.full(2, np.inf), np.ones(2, bool),
                            np.zeros(2), np.zeros(2, bool), 100)
     assert not sol.converged
     assert sol.iterations < 100

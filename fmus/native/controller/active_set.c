@@ -94,6 +94,30 @@ static double ratio(const Factor *fa, const double *y, const double *ub, const d
     return t > 0.0 ? t : 0.0;
 }
 
+/* Row i, violated, depends on F: along the null direction of M until a multiplier of F
+ * (or y_i) reaches a bound. 1: i joined F; 0: y_i went to its other bound; -1: unbounded
+ * (the hard rows cannot all hold). */
+static int null_step(Factor *fa, int i, double *y, const double *ub, unsigned char *in_f) {
+    double sigma = y[i] == 0.0 ? 1.0 : -1.0, m_fi[N], d[N];
+    column(fa, i, m_fi);
+    factor_solve(fa, m_fi, d);
+    for (int r = 0; r < fa->f; r++) d[r] *= -sigma;
+    int j;
+    double t = ratio(fa, y, ub, d, ub[i], &j);
+    if (!isfinite(t)) return -1;
+    for (int r = 0; r < fa->f; r++) y[fa->rows[r]] += t * d[r];
+    y[i] += sigma * t;
+    if (j < 0) {
+        y[i] = sigma > 0 ? ub[i] : 0.0;
+        return 0;
+    }
+    y[j] = d[position(fa, j)] < 0 ? 0.0 : ub[j];
+    leave(fa, j, y, ub, in_f); /* j leaves F, and i, now independent of F, joins it */
+    if (!try_add(fa, i)) return -1;
+    in_f[i] = 1;
+    return 1;
+}
+
 static void primal(const double *a, const double *k, const double *u_free, const double *b,
                    const double *y, double *u, double *slack) {
     memcpy(u, u_free, sizeof(double) * N);
@@ -121,59 +145,40 @@ int as_solve(const double *a, const double *k, const double *u_free, const doubl
     for (int i = 0; i < M; i++)
         if (!in_f[i] && present[i] && y[i] < ub[i]) y[i] = 0.0; /* off F: at a bound */
     int need_step = fa.f > 0, converged = 0, it = 0;
-    double p[N], d[N], rhs[N];
+    double p[N], rhs[N];
     while (it < max_iter) {
         it++;
         primal(a, k, u_free, b, y, u, slack);
-        if (need_step) { /* to the minimum over F: M_FF p = -slack_F */
-            for (int r = 0; r < fa.f; r++) rhs[r] = -slack[fa.rows[r]];
-            factor_solve(&fa, rhs, p);
-            int j;
-            double t = ratio(&fa, y, ub, p, 1.0, &j);
-            for (int r = 0; r < fa.f; r++) y[fa.rows[r]] += t * p[r];
-            if (j >= 0) { /* a multiplier reached its bound: it leaves F */
-                y[j] = p[position(&fa, j)] < 0 ? 0.0 : ub[j];
-                leave(&fa, j, y, ub, in_f);
-            } else {
-                need_step = 0;
+        if (!need_step) { /* at the minimum over F: free the most violated row */
+            int i = -1;
+            double worst = -INFINITY;
+            for (int q = 0; q < M; q++) {
+                if (in_f[q] || !present[q]) continue;
+                double v = y[q] > 0.0 ? slack[q] : -slack[q]; /* saturated: slack; at 0: -slack */
+                if (v > worst) worst = v, i = q;
             }
-            continue;
+            if (!(worst > AS_OPT_TOL)) {
+                converged = 1;
+                break;
+            }
+            if (!try_add(&fa, i)) {
+                int status = null_step(&fa, i, y, ub, in_f);
+                if (status < 0) break;
+                need_step = status > 0;
+                continue;
+            }
+            in_f[i] = 1; /* then the step below, from this slack */
         }
-        int i = -1;
-        double worst = -INFINITY;
-        for (int q = 0; q < M; q++) {
-            if (in_f[q] || !present[q]) continue;
-            double v = y[q] > 0.0 ? slack[q] : -slack[q]; /* saturated: slack; at 0: -slack */
-            if (v > worst) worst = v, i = q;
-        }
-        if (!(worst > AS_OPT_TOL)) {
-            converged = 1;
-            break;
-        }
-        if (try_add(&fa, i)) {
-            in_f[i] = 1;
-            need_step = 1;
-            continue;
-        }
-        /* row i depends on F: along the null direction of M until a multiplier of F (or
-         * y_i) reaches a bound */
-        double sigma = y[i] == 0.0 ? 1.0 : -1.0, m_fi[N];
-        column(&fa, i, m_fi);
-        factor_solve(&fa, m_fi, d);
-        for (int r = 0; r < fa.f; r++) d[r] *= -sigma;
+        /* to the minimum over F: M_FF p = -slack_F */
+        for (int r = 0; r < fa.f; r++) rhs[r] = -slack[fa.rows[r]];
+        factor_solve(&fa, rhs, p);
         int j;
-        double t = ratio(&fa, y, ub, d, ub[i], &j);
-        if (!isfinite(t)) break; /* the hard rows cannot all hold */
-        for (int r = 0; r < fa.f; r++) y[fa.rows[r]] += t * d[r];
-        y[i] += sigma * t;
-        if (j >= 0) { /* j leaves F, and i, now independent of F, joins it */
-            y[j] = d[position(&fa, j)] < 0 ? 0.0 : ub[j];
+        double t = ratio(&fa, y, ub, p, 1.0, &j);
+        for (int r = 0; r < fa.f; r++) y[fa.rows[r]] += t * p[r];
+        need_step = j >= 0;
+        if (need_step) { /* a multiplier reached its bound: it leaves F */
+            y[j] = p[position(&fa, j)] < 0 ? 0.0 : ub[j];
             leave(&fa, j, y, ub, in_f);
-            if (!try_add(&fa, i)) break;
-            in_f[i] = 1;
-            need_step = 1; /* row i's slack is not 0 yet */
-        } else { /* row i went from one bound to the other */
-            y[i] = sigma > 0 ? ub[i] : 0.0;
         }
     }
     primal(a, k, u_free, b, y, u, slack);
