@@ -23,10 +23,14 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+
+# one BLAS thread, as in mil run's workers (before numpy loads): on a loaded machine
+# OpenBLAS's thread pool makes the controller's small products several times slower
+import mil.sim.worker_env  # noqa: E402,F401,I001
+
+import numpy as np  # noqa: E402
 
 from fmus.build import DEFAULT_PREDICTOR_RESOURCES, build_all  # noqa: E402
 from fmus.controller.controller_core import MpcController, MpcParams  # noqa: E402

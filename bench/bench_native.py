@@ -27,11 +27,15 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
+
+# one BLAS thread, as in mil run's workers (before numpy loads): on a loaded machine
+# OpenBLAS's thread pool makes the Python controller's small products several times slower
+import mil.sim.worker_env  # noqa: E402,F401,I001
+
+import numpy as np  # noqa: E402
 
 from bench_fmus import FmpyFmu, _timed_blocks  # noqa: E402
 

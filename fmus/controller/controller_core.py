@@ -160,7 +160,7 @@ class MpcController:
         self._qp(True, False)  # checks that the QP is strictly convex
 
     def _qp(self, has_target: bool, use_ref: bool) -> qp.Condensed:
-        """The condensed QP of a mode (built on first use, about 2 ms)."""
+        """The condensed QP of a mode (built on first use, about 10 ms)."""
         key = (has_target, use_ref)
         if key not in self._qps:
             self._qps[key] = qp.condense(self.params, has_target, use_ref)
@@ -168,7 +168,7 @@ class MpcController:
 
     def update(self, **changes) -> None:
         """Change settings while running (a driver's set speed or time gap, say): the QP is
-        rebuilt (a few ms), the warm start and the last command are kept."""
+        rebuilt (about 10 ms per mode), the warm start and the last command are kept."""
         params = replace(self.params, **changes)
         params.validate()
         state = self.get_state()
