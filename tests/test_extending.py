@@ -39,7 +39,8 @@ def test_worked_example_builds_wires_and_runs_your_own_controller(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr  # as the page says: both pass
     out = tmp_path / "my_fmus"
     assert sorted(p.name for p in (out / "gentle").iterdir()) == [
-        "gentle_adapter.py", "gentle_core.py", "gentle_fmu.py", "gentle_qp.py"]
+        "gentle_active_set.py", "gentle_adapter.py", "gentle_core.py", "gentle_fmu.py",
+        "gentle_qp.py"]
     fmu = out / "build" / "gentle.fmu"
     assert validate_fmu(str(fmu)) == []
     md = read_model_description(str(fmu))
