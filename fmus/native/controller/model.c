@@ -247,6 +247,9 @@ static fmi2Status check_params(Instance *inst, const Params *p) {
     if (p->max_iter < 1)
         return mil_fail(inst, fmi2Error, "invalid MPC parameters: max_iter=%g must be a "
                         "positive integer", p->max_iter);
+    if (!(p->w_accel + p->w_jerk > 0))
+        return mil_fail(inst, fmi2Error, "invalid MPC parameters: need w_accel > 0 or "
+                        "w_jerk > 0 (the QP must be strictly convex)");
     if (!(p->a_min < 0 && 0 < p->a_max))
         return mil_fail(inst, fmi2Error, "invalid MPC parameters: need a_min_mps2 < 0 < "
                         "a_max_mps2, got %g, %g", p->a_min, p->a_max);
