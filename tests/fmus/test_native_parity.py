@@ -142,3 +142,31 @@ def test_native_predictor_domain_and_persistence(tmp_path):
     assert not got[1]["in_domain"] and abs(got[1]["domain_weight"] - 0.5) < 1e-9
     assert got[2]["domain_weight"] == 0.0
     assert abs(got[2]["a_pred_10"] + 0.4) < 1e-9 and abs(got[2]["a_pred_30"] + 0.4) < 1e-9
+
+
+def test_native_controller_same_commands_on_jumpy_inputs(native_fmu_paths):
+    """Inputs that jump every step (target appearing and vanishing, gaps from 0.5 m,
+    closing at up to 15 m/s, speeds above the set speed, accelerations beyond the limits):
+    warm starts from unrelated QPs, saturated soft rows; the same commands and statuses in
+    both."""
+    rng = np.random.default_rng(7)
+    n = 150
+    fmu = FmuRunner(native_fmu_paths["controller"], "jumpy").initialize(
+        use_ref=True, sample_period_s=0.0)
+    core = MpcController(MpcParams(sample_period_s=0.0))
+    worst = 0.0
+    try:
+        for _ in range(n):
+            row = {"gap_m": rng.uniform(0.5, 120.0), "v_rel_mps": rng.uniform(-15.0, 10.0),
+                   "v_mps": rng.uniform(0.0, 40.0), "a_mps2": rng.uniform(-4.0, 2.5),
+                   "has_target": bool(rng.random() < 0.7)}
+            refs = rng.uniform(-4.0, 2.0, 30)
+            fmu.set(**row, **{f"a_ref_{i + 1}": refs[i] for i in range(30)})
+            fmu.step(DT)
+            r = core.step(*row.values(), refs, DT)
+            got = fmu.get("a_cmd_mps2", "solver_status")
+            worst = max(worst, abs(got["a_cmd_mps2"] - r.a_cmd_mps2))
+            assert got["solver_status"] == r.status
+    finally:
+        fmu.close()
+    assert worst <= PARITY_MPS2
