@@ -44,7 +44,7 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     """Check the inputs, simulate every scenario under its systems, write the report; the exit code (mil.errors)."""
-    from mil.sim.plan import verify  # numpy, fmpy, CasADi: only when running
+    from mil.sim.plan import verify  # numpy, fmpy: only when running
 
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"must be ≥ 1, got {args.jobs}", field="-j")

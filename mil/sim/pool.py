@@ -73,9 +73,9 @@ class _StopFlag:
     """Ctrl-C asks the run to stop: finished results are kept, nothing new is started.
 
     Ctrl-C must not reach the models: the FMUs run Python code in the interpreter that
-    hosts them (pythonfmu), where a KeyboardInterrupt becomes an FMU error, and OSQP
-    catches SIGINT itself and fails the solve. So the simulations run in worker processes
-    in their own process group (the terminal's Ctrl-C does not reach them), and in this
+    hosts them (pythonfmu), where a KeyboardInterrupt becomes an FMU error. So the
+    simulations run in worker processes in their own process group (the terminal's Ctrl-C
+    does not reach them), and in this
     process SIGINT only sets this flag: the first stops the run (the workers are
     terminated, finished results kept), a second one raises KeyboardInterrupt.
     """
@@ -213,9 +213,8 @@ def _run_tracked(slot: int, job_bytes: bytes) -> dict | None:
 
 
 #: What the forkserver imports once, before it forks workers: each worker then starts
-#: without importing numpy, fmpy and CasADi itself (~0.15 s of its start-up).
-WORKER_PRELOAD = ("mil.sim.worker_env", "mil.sim.jobs", "mil.sim.master", "mil.criteria",
-                  "casadi")
+#: without importing numpy and fmpy itself.
+WORKER_PRELOAD = ("mil.sim.worker_env", "mil.sim.jobs", "mil.sim.master", "mil.criteria")
 #: Crashes with no job running (a worker killed while idle) before the remaining jobs are
 #: run one at a time (bounds the retries when workers keep dying).
 _MAX_IDLE_CRASHES = 3
