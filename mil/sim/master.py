@@ -144,6 +144,11 @@ class _Port:
         self.vr = (ctypes.c_uint * max(self.n, 1))(*vrs)
         self.buf = (ctype * max(self.n, 1))()
         self.np = np.ctypeslib.as_array(self.buf)[: self.n]
+        self.dst = self.buf  # where fmi2GetReal writes: see _bind_outputs
+
+    def write_into(self, vec: np.ndarray, first: int) -> None:
+        """Let output reads land directly in ``vec[first:first + n]`` (no copy per step)."""
+        self.dst = (ctypes.c_double * self.n).from_buffer(vec, first * vec.itemsize)
 
 
 class CoSimulation:
@@ -256,6 +261,7 @@ class _Binding:
         # the value vector: every output of every instance, then this step's scenario inputs
         vec = np.zeros(n_out + self.series.shape[1])
         vec[:n_out] = _start_values(out_names, ifaces)  # until first read
+        _bind_outputs(out_ports, vec)
         n = self.n_steps
         record = np.full((n + 1, n_out), np.nan)
         current = ["initialisation"]  # the instance being called, for the error message
@@ -381,7 +387,7 @@ class _Binding:
         c, raw = s.fmu.component, s.raw
         for port, idx, typ in ports:
             if typ == "Real":
-                port.np[:] = vec[idx]
+                np.take(vec, idx, out=port.np)
                 check_status("fmi2SetReal", raw["fmi2SetReal"](c, port.vr, port.n, port.buf))
             elif typ == "Integer":
                 port.np[:] = np.rint(vec[idx])
@@ -394,7 +400,10 @@ class _Binding:
     def _get_outputs(s: _Slave, ports, vec: np.ndarray) -> None:
         c, raw = s.fmu.component, s.raw
         for typ, (port, slots) in ports.items():
-            name = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger"}.get(typ, "fmi2GetBoolean")
+            if typ == "Real":  # straight into the value vector (_bind_outputs)
+                check_status("fmi2GetReal", raw["fmi2GetReal"](c, port.vr, port.n, port.dst))
+                continue
+            name = "fmi2GetInteger" if typ == "Integer" else "fmi2GetBoolean"
             check_status(name, raw[name](c, port.vr, port.n, port.buf))
             vec[slots] = port.np
 
@@ -455,6 +464,15 @@ def _output_ports(order: list[str], ifaces: Mapping[str, FmuInterface]
                          ctypes.c_double if typ == "Real" else ctypes.c_int)
             out_ports[inst][typ] = (port, slots)
     return out_names, out_ports
+
+
+def _bind_outputs(out_ports: dict[str, dict[str, tuple[_Port, np.ndarray]]],
+                  vec: np.ndarray) -> None:
+    """Real outputs are read straight into their (contiguous) slots of ``vec``."""
+    for ports in out_ports.values():
+        if "Real" in ports:
+            port, slots = ports["Real"]
+            port.write_into(vec, int(slots[0]))
 
 
 def _start_values(out_names: list[str], ifaces: Mapping[str, FmuInterface]) -> np.ndarray:
