@@ -13,12 +13,13 @@ import numpy as np
 from mil.synth.traffic_config import DELAY_SLOTS, DT_S, TrafficConfig
 
 
-def eidm_accel(v, v0, T, a, b, s0, gap, v_l, a_l, has_leader):
+def eidm_accel(v, v0, T, a, b, s0, gap, v_l, a_l, has_leader, improved=False):
     """Enhanced IDM ("ACC model", Kesting, Treiber, Helbing 2010, Phil. Trans. R. Soc. A).
 
     The IDM blended with the constant-acceleration heuristic (CAH, coolness c = 0.99), so
     that a driver reacts to a close cut-in of a faster vehicle by braking about its
     comfortable deceleration ``b`` instead of IDM's emergency braking. Vectorised.
+    ``improved``: the IIDM as the base (:func:`_iidm`) instead of the IDM.
     """
     v = np.asarray(v, dtype=float)
     # Far above the desired speed (entering a slow zone) drivers brake comfortably, not
@@ -27,7 +28,10 @@ def eidm_accel(v, v0, T, a, b, s0, gap, v_l, a_l, has_leader):
     gap = np.maximum(gap, 0.1)
     dv = v - v_l
     s_star = s0 + np.maximum(0.0, v * T + v * dv / (2 * np.sqrt(a * b)))
-    a_idm = np.where(has_leader, free - a * (s_star / gap) ** 2, free)
+    if improved:
+        a_idm = np.where(has_leader, _iidm(v, v0, a, free, s_star / gap), free)
+    else:
+        a_idm = np.where(has_leader, free - a * (s_star / gap) ** 2, free)
     a_lt = np.minimum(a_l, a)
     cond = v_l * dv <= -2 * gap * a_lt
     denom = v_l ** 2 - 2 * gap * a_lt
@@ -38,6 +42,24 @@ def eidm_accel(v, v0, T, a, b, s0, gap, v_l, a_l, has_leader):
     blended = (1 - c) * a_idm + c * (a_cah + b * np.tanh((a_idm - a_cah) / b))
     out = np.where(has_leader & (a_idm < a_cah), blended, a_idm)
     return np.maximum(out, -9.0)
+
+
+def _iidm(v, v0, a, free, z):
+    """Improved IDM (Treiber & Kesting, "Traffic Flow Dynamics", 2013, sec. 11.3.5).
+
+    With the IDM a follower near its desired speed keeps a gap of (s0 + v T) /
+    sqrt(1 - (v/v0)^4), e.g. 2.2 times its time gap behind a leader at 34 m/s with
+    v0 = 36 m/s; the IIDM's equilibrium gap is s0 + v T at every speed below v0, as
+    drivers who follow a slightly slower leader actually keep. ``z`` = s* / gap.
+    """
+    below = v <= v0
+    close = z >= 1.0
+    interaction = a * (1.0 - z ** 2)
+    with np.errstate(divide="ignore", over="ignore"):
+        expo = 2.0 * a / np.maximum(free, 1e-6)
+        relaxed = free * (1.0 - np.power(np.minimum(z, 1.0), np.minimum(expo, 700.0)))
+    return np.where(below, np.where(close, interaction, relaxed),
+                    np.where(close, free + interaction, free))
 
 
 def hermite(y0, v0, y1, T, p):

@@ -121,7 +121,8 @@ class CutinInjection:
             gap = thw * v
             if dv < 0 and gap / -dv < 2.0:
                 continue
-            acc = float(eidm_accel(v, v0, T, a, b, s0, gap, v + dv, 0.0, True))
+            acc = float(eidm_accel(v, v0, T, a, b, s0, gap, v + dv, 0.0, True,
+                                   improved=cfg.improved_idm))
             if acc <= -1.5:
                 return thw, dv
         return None, 0.0

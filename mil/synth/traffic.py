@@ -95,7 +95,22 @@ class TrafficSim(LaneChanges, CutinInjection):
     # ------------------------------------------------------------------ demand
 
     def _headway(self, direction: int) -> float:
-        return float(self.rng.exponential(3600.0 / self.cfg.flow_of(direction)))
+        """Time to the next arrival event (a vehicle, or a platoon of them)."""
+        mean_s = 3600.0 / self.cfg.flow_of(direction) * self.cfg.platoon_mean_size
+        return float(self.rng.exponential(mean_s))
+
+    def _arrivals(self, direction: int) -> list[tuple[int, dict]]:
+        """The vehicles of one arrival event with their lanes (platoons: one lane, the
+        slowest desired speed in front; a truck that may not use that lane enters alone)."""
+        first = self._draw_vehicle(direction)
+        if self.cfg.platoon_mean_size <= 1.0:
+            return [first]
+        size = int(self.rng.geometric(1.0 / self.cfg.platoon_mean_size))
+        members = [first] + [self._draw_vehicle(direction) for _ in range(size - 1)]
+        slowest = min(range(size), key=lambda k: members[k][1]["v0"])
+        members.insert(0, members.pop(slowest))
+        lane = members[0][0]
+        return [(lane if (not p["truck"] or lane <= 2) else own, p) for own, p in members]
 
 
     def _draw_vehicle(self, direction: int) -> tuple[int, dict]:
@@ -126,8 +141,8 @@ class TrafficSim(LaneChanges, CutinInjection):
         cfg = self.cfg
         for d in (1, 2):
             while self.next_arrival[d] <= self.t:
-                lane, p = self._draw_vehicle(d)
-                self.pending[(d, lane)].append(p)
+                for lane, p in self._arrivals(d):
+                    self.pending[(d, lane)].append(p)
                 self.next_arrival[d] += self._headway(d)
         f, i = self.f, self.i
         for (d, lane), queue in self.pending.items():
@@ -181,7 +196,8 @@ class TrafficSim(LaneChanges, CutinInjection):
         gap = f["s"][lj] - f["length"][lj] / 2 - f["s"][idx] - f["length"][idx] / 2
         v0, T = self._v0_T
         return eidm_accel(f["v"][idx], v0[idx], T[idx], f["amax"][idx], f["b"][idx],
-                          f["s0"][idx], gap, f["v"][lj], f["a"][lj], has)
+                          f["s0"][idx], gap, f["v"][lj], f["a"][lj], has,
+                          improved=self.cfg.improved_idm)
 
     def bottleneck_speed(self, t: float) -> float:
         """The bottleneck's speed cap at time t [m/s] (inf without a bottleneck)."""

@@ -50,6 +50,14 @@ class TrafficConfig:
     speed_limit_mps: float | None = None  # cars' desired speed capped near it (compliance)
     lc_incentive_car_mps2: float = 0.4  # MOBIL-like threshold for a change to the left
     lc_cooldown_s: tuple[float, float] = (20.0, 60.0)  # after a completed lane change
+    #: Car following on the improved IDM (equilibrium gap s0 + v T near v0 too) instead of
+    #: the IDM (mil.synth.driver_models); the highd drivers use it.
+    improved_idm: bool = False
+    #: Mean size of the platoons that arrive together in one lane (1: single vehicles,
+    #: Poisson arrivals). Above 1, arrivals are compound Poisson: each event brings
+    #: 1 + Geometric vehicles, the slowest in front (platoons formed upstream behind slow
+    #: drivers; the simulated 350 m before the segment are too short to form them).
+    platoon_mean_size: float = 1.0
     # A bottleneck just downstream of the observed segment (congestion upstream of it):
     # drivers in it keep at most ``bottleneck_speed_mps`` (+ amplitude * sin(2 pi t / period),
     # never below 0: stop-and-go waves) and a time gap ``bottleneck_time_gap_factor`` times
