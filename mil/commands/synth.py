@@ -25,8 +25,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "highd highd)")
     parser.add_argument("--recordings", type=int, default=1, metavar="N",
                         help="number of recordings (default 1)")
-    parser.add_argument("--duration-s", type=float, default=900.0, metavar="S",
-                        help="recorded seconds per recording (default 900, highD ~1000)")
+    parser.add_argument("--duration-s", type=float, default=None, metavar="S",
+                        help="recorded seconds per recording (default: classic 900; highd "
+                             "drawn per recording from real highD's 581-1211 s)")
     parser.add_argument("--seed", type=int, default=0, metavar="K",
                         help="random seed; recording i uses (seed, i) (default 0)")
     parser.add_argument("--lanes", type=int, default=3, metavar="2|3",

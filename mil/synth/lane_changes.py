@@ -38,7 +38,7 @@ class LaneChanges:
             b["lc"][done] = False
             # Drivers settle before changing again (keeps the share of vehicles that change
             # lanes in the 420 m segment near real highD's 11.6 %; docs/highd.md).
-            f["cooldown"][done] = t + self.rng.uniform(*cfg.lc_cooldown_s, len(done))
+            f["cooldown"][done] = t + self._cooldown_s(done)
         # Ordinary changes: abort before committing if the follower in the target lane
         # would have a THW below the guarantee when the centre crosses the marking, or the
         # gap ahead closes. Reservations count: a car changing into the same lane from the
@@ -78,6 +78,16 @@ class LaneChanges:
             i["lc_from"][r], i["lc_to"][r] = i["lc_to"][r], i["lc_from"][r]
             b["lc_committed"][r] = True  # returning; no further checks
             self.stats["lane_change_aborts"] += 1
+
+    def _cooldown_s(self, done: np.ndarray) -> np.ndarray:
+        """Waiting time before the next discretionary change of vehicles ``done``."""
+        cfg = self.cfg
+        if cfg.lc_cooldown_after_left_s is None:
+            return self.rng.uniform(*cfg.lc_cooldown_s, len(done))
+        left = self.i["lc_to"][done] > self.i["lc_from"][done]
+        lo = np.where(left, cfg.lc_cooldown_after_left_s[0], cfg.lc_cooldown_s[0])
+        hi = np.where(left, cfg.lc_cooldown_after_left_s[1], cfg.lc_cooldown_s[1])
+        return self.rng.uniform(lo, hi)
 
     def _hold_if_beside(self, lc: np.ndarray, res_k, res_v) -> None:
         """Pause the lateral move of changers (cut-in PVs too) whose centre has not crossed

@@ -33,16 +33,29 @@ from mil.synth.traffic import TrafficConfig
 
 PROFILES = ("classic", "highd")
 TRAFFIC_STATES = ("free", "dense", "slow", "congested", "stop_and_go")
-#: The highd profile draws a state per driving direction: free or dense with these odds ...
-HIGHD_FLOWING_WEIGHTS = {"free": 0.7, "dense": 0.3}
+#: The highd profile draws a state per driving direction: in a busy recording (rush hour)
+#: both directions are dense, otherwise each is dense with HIGHD_DENSE_DIRECTION_SHARE
+#: and free else (real highD's vehicles per hour: a cluster of light recordings at ~3,900
+#: and a tail up to 10,200 in both directions together) ...
+HIGHD_BUSY_RECORDING_SHARE = 0.3
+HIGHD_DENSE_DIRECTION_SHARE = 0.05
 #: ... and then, with these probabilities per recording, one direction (either, 50:50)
 #: is slowed instead. Calibrated (docs/highd.md) so that about 7 % / 2 % of the vehicles
 #: average below 20 / 10 m/s, as in real highD.
 HIGHD_SLOWED_WEIGHTS = {"slow": 0.08, "congested": 0.025, "stop_and_go": 0.015}
-#: Flow per direction [veh/h] of each state, drawn uniformly.
+#: Flow per direction [veh/h] of each state, drawn uniformly (for --traffic, and the
+#: slowed states of the highd profile) ...
 STATE_FLOW_VEH_PER_H = {"free": (1800.0, 3000.0), "dense": (3000.0, 4500.0),
                         "slow": (3000.0, 5500.0), "congested": (3000.0, 4500.0),
                         "stop_and_go": (3000.0, 4500.0)}
+#: ... and the flowing states' flows where the highd profile draws the state itself.
+HIGHD_DRAWN_FLOW_VEH_PER_H = {"free": (1800.0, 2700.0), "dense": (3000.0, 5500.0)}
+#: Recording durations of the highd profile when --duration-s is not given: drawn from the
+#: piecewise-linear quantile function through real highD's 5/25/50/75/95 % durations
+#: (581/913/1007/1114/1211 s of 30 recordings), with 0 % / 100 % ends at 550 / 1250 s.
+HIGHD_DURATION_QUANTILES_S = ((0.0, 550.0), (0.05, 581.0), (0.25, 913.0), (0.5, 1007.0),
+                              (0.75, 1114.0), (0.95, 1211.0), (1.0, 1250.0))
+CLASSIC_DURATION_S = 900.0  # --duration-s default of the classic profile
 #: ``slow``: a speed cap over the whole observed segment (heavy traffic flowing at a
 #: reduced speed, as in highD's slow recordings) starting this far upstream of it, so that
 #: drivers have slowed down before they are seen, ...
@@ -67,7 +80,12 @@ DRIVER_SETS: dict[str, dict] = {
               "lc_incentive_car_mps2": 1.0, "lc_cooldown_s": (10.0, 50.0),
               # short gaps need short reactions: with 0.3-0.9 s the hard no-overlap
               # guarantee triggered up to 200 times per 300 s of dense traffic, with this 0
-              "reaction_time_s": (0.3, 0.6)},
+              "reaction_time_s": (0.3, 0.6),
+              # the IIDM keeps s0 + v T behind a slightly slower leader (the IDM about
+              # twice that: minTHW 0.5 s above highD's), platoons arrive formed, and
+              # overtakers return right sooner (2+ lane changes; docs/highd.md)
+              "improved_idm": True, "platoon_mean_size": 2.0,
+              "lc_cooldown_after_left_s": (4.0, 20.0)},
     "cautious": {"car_v0_mps": (30.0, 3.0), "car_time_gap_s": (1.5, 2.5),
                  "car_max_accel_mps2": (0.6, 1.2), "reaction_time_s": (0.6, 1.2)},
     "sporty": {"car_v0_mps": (38.0, 4.0), "car_time_gap_s": (0.6, 1.2),
@@ -77,8 +95,14 @@ DRIVER_SETS: dict[str, dict] = {
 PROFILE_DRIVERS = {"classic": "default", "highd": "highd"}
 
 
-def _state_settings(state: str, rng: np.random.Generator) -> dict:
-    lo, hi = STATE_FLOW_VEH_PER_H[state]
+def draw_duration_s(rng: np.random.Generator) -> float:
+    """A recording duration of the highd profile [s], whole frames (25 Hz)."""
+    q, d = zip(*HIGHD_DURATION_QUANTILES_S, strict=True)
+    return round(float(np.interp(rng.random(), q, d)) * 25.0) / 25.0
+
+
+def _state_settings(state: str, rng: np.random.Generator, flows: dict | None = None) -> dict:
+    lo, hi = (flows or STATE_FLOW_VEH_PER_H).get(state, STATE_FLOW_VEH_PER_H[state])
     out: dict = {"flow_veh_per_h": float(rng.uniform(lo, hi))}
     if state == "slow":
         out.update(bottleneck_speed_mps=float(rng.uniform(*SLOW_SPEED_MPS)),
@@ -99,9 +123,9 @@ def _state_settings(state: str, rng: np.random.Generator) -> dict:
 
 def _draw_directions(rng: np.random.Generator) -> list[str]:
     """The highd profile's state of each driving direction (at most one slowed)."""
-    flowing = list(HIGHD_FLOWING_WEIGHTS)
-    p = np.array([HIGHD_FLOWING_WEIGHTS[n] for n in flowing])
-    states = [str(rng.choice(flowing, p=p / p.sum())) for _ in (1, 2)]
+    busy = rng.random() < HIGHD_BUSY_RECORDING_SHARE
+    states = ["dense" if busy or rng.random() < HIGHD_DENSE_DIRECTION_SHARE else "free"
+              for _ in (1, 2)]
     slowed = list(HIGHD_SLOWED_WEIGHTS)
     k = int(np.searchsorted(np.cumsum([HIGHD_SLOWED_WEIGHTS[n] for n in slowed]),
                             rng.random(), side="right"))
@@ -114,7 +138,7 @@ def _drawn_settings(rng: np.random.Generator) -> tuple[str, dict]:
     """Label ("free", or "dense/slow": direction 1 / direction 2) and TrafficConfig fields
     of the per-direction states the highd profile draws."""
     states = _draw_directions(rng)
-    per_dir = [_state_settings(state, rng) for state in states]
+    per_dir = [_state_settings(state, rng, HIGHD_DRAWN_FLOW_VEH_PER_H) for state in states]
     settings: dict = {}
     for d, part in enumerate(per_dir, start=1):
         if "bottleneck_speed_mps" in part:
@@ -134,7 +158,8 @@ def traffic_config(config, lane_width_m: float,
     The classic profile draws exactly what it always drew (the truck share, if not given).
     """
     base = {"lanes_per_direction": config.lanes, "lane_width_m": lane_width_m,
-            "duration_s": config.duration_s, "cutins_per_h": config.cutin_rate_per_h,
+            "duration_s": config.duration_s if config.duration_s is not None
+            else CLASSIC_DURATION_S, "cutins_per_h": config.cutin_rate_per_h,
             **DRIVER_SETS[config.drivers or PROFILE_DRIVERS[config.profile]]}
     if config.profile == "classic":
         truck_share = config.truck_share if config.truck_share is not None \
@@ -156,6 +181,8 @@ def traffic_config(config, lane_width_m: float,
     limits = [v for v, _ in HIGHD_SPEED_LIMITS_MPS]
     probs = np.array([p for _, p in HIGHD_SPEED_LIMITS_MPS])
     speed_limit = float(limits[int(rng.choice(len(limits), p=probs / probs.sum()))])
+    if config.duration_s is None:
+        base["duration_s"] = draw_duration_s(rng)
     tcfg = TrafficConfig(**base, truck_share=truck_share, **settings,
                          speed_limit_mps=None if speed_limit < 0 else speed_limit,
                          cutin_sv_trucks=True, cutin_min_speed_mps=12.0,

@@ -55,7 +55,9 @@ class SynthConfig:
     """Options of ``mil synth`` (one per CLI flag)."""
 
     recordings: int = 1
-    duration_s: float = 900.0
+    #: Recorded seconds; None: the profile's (classic 900 s, highd drawn per recording
+    #: from real highD's durations).
+    duration_s: float | None = None
     seed: int = 0
     lanes: int = 3  # per direction: 2 (2+2) or 3 (3+3)
     cutin_rate_per_h: float = 120.0
@@ -79,7 +81,8 @@ class SynthConfig:
             ("--recordings", self.recordings >= 1, "at least 1"),
             ("--recordings", self.first_id + self.recordings - 1 <= 99,
              "recording ids up to 99 (two-digit highD file names)"),
-            ("--duration-s", 10.0 <= self.duration_s <= 7200.0, "between 10 and 7200 s"),
+            ("--duration-s", self.duration_s is None or 10.0 <= self.duration_s <= 7200.0,
+             "between 10 and 7200 s"),
             ("--seed", self.seed >= 0, "a non-negative integer"),
             ("--lanes", self.lanes in (2, 3), "2 or 3 lanes per direction"),
             ("--cutin-rate", 0.0 <= self.cutin_rate_per_h <= 600.0,

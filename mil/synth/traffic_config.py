@@ -50,6 +50,9 @@ class TrafficConfig:
     speed_limit_mps: float | None = None  # cars' desired speed capped near it (compliance)
     lc_incentive_car_mps2: float = 0.4  # MOBIL-like threshold for a change to the left
     lc_cooldown_s: tuple[float, float] = (20.0, 60.0)  # after a completed lane change
+    #: After a change to the left (an overtaking) drivers return right sooner (the keep-right
+    #: rule, StVO section 2): cooldown range then. None: lc_cooldown_s after every change.
+    lc_cooldown_after_left_s: tuple[float, float] | None = None
     #: Car following on the improved IDM (equilibrium gap s0 + v T near v0 too) instead of
     #: the IDM (mil.synth.driver_models); the highd drivers use it.
     improved_idm: bool = False
