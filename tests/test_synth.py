@@ -297,21 +297,22 @@ def test_highd_profile_draws_a_state_per_direction():
     """Without --traffic each direction gets its own flow; a slowed direction (slow,
     congested, stop_and_go) holds its bottleneck, the other direction flows freely."""
     labels = set()
-    for seed in range(40):
+    for seed in range(200):
         rng = np.random.default_rng(seed)
         label, settings = profiles._drawn_settings(rng)
         labels.add(label)
         d1, d2 = settings["flow_by_direction_veh_per_h"]
         states = label.split("/") * (2 if "/" not in label else 1)
         for state, flow in zip(states, (d1, d2), strict=True):
-            lo, hi = profiles.STATE_FLOW_VEH_PER_H[state]
+            lo, hi = profiles.HIGHD_DRAWN_FLOW_VEH_PER_H.get(
+                state, profiles.STATE_FLOW_VEH_PER_H[state])
             assert lo <= flow <= hi
         slowed = [k + 1 for k, st in enumerate(states) if st in profiles.HIGHD_SLOWED_WEIGHTS]
         assert len(slowed) <= 1
         assert ("bottleneck_speed_mps" in settings) == bool(slowed)
         if slowed:
             assert settings["bottleneck_directions"] == tuple(slowed)
-    assert {"free", "dense", "dense/free"} <= labels
+    assert {"free", "dense"} <= labels and labels & {"dense/free", "free/dense"}
     assert any("slow" in label for label in labels)
 
 

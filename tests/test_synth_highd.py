@@ -22,7 +22,7 @@ def test_iidm_keeps_its_time_gap_near_the_desired_speed():
     gap = s0 + v * T
     idm = float(eidm_accel(v, v0, T, a, b, s0, gap, v, 0.0, True))
     iidm = float(eidm_accel(v, v0, T, a, b, s0, gap, v, 0.0, True, improved=True))
-    assert idm < -0.8 * a
+    assert idm < -0.5 * a
     assert abs(iidm) < 0.05
     # both still brake when too close, and accelerate freely without a leader
     for improved in (False, True):

@@ -74,17 +74,20 @@ STANDSTILL_NOISE_MPS = 0.09  # the most reversed standstill speed seen in real h
 #: the others make held-out test sets with other driver parameters.
 DRIVER_SETS: dict[str, dict] = {
     "default": {},
-    "highd": {"car_v0_mps": (38.0, 6.5), "car_v0_range_mps": (24.0, 50.0),
+    "highd": {"car_v0_mps": (39.0, 6.5), "car_v0_range_mps": (24.0, 50.0),
               "truck_v0_mps": (25.0, 1.2), "car_time_gap_s": (0.5, 1.3),
               "truck_time_gap_s": (0.8, 1.6), "min_own_thw_at_change_s": 0.5,
-              "lc_incentive_car_mps2": 1.4, "lc_cooldown_s": (10.0, 50.0),
-              # short gaps need short reactions: with 0.3-0.9 s the hard no-overlap
-              # guarantee triggered up to 200 times per 300 s of dense traffic, with this 0
-              "reaction_time_s": (0.3, 0.6),
+              "lc_incentive_car_mps2": 1.7, "lc_cooldown_s": (10.0, 50.0),
+              # short gaps need short (effective: anticipating) reactions: with 0.3-0.9 s
+              # the hard no-overlap guard fired up to 200 times per 300 s of dense
+              # traffic, with 0.3-0.6 s 200 times in a congested one, with this 0
+              "reaction_time_s": (0.2, 0.4),
               # the IIDM keeps s0 + v T behind a slightly slower leader (the IDM about
               # twice that: minTHW 0.5 s above highD's), platoons arrive formed, and
               # overtakers return right sooner (2+ lane changes; docs/highd.md)
               "improved_idm": True, "platoon_mean_size": 2.0,
+              # imperfect speed keeping (default 0.15 m/s^2): minTTC median 38 -> 29 s
+              "accel_noise_std_mps2": 0.25,
               "lc_cooldown_after_left_s": (1.0, 6.0),
               # lateral move of ordinary changes (default 4-6 s); NGSIM lane changes take
               # 4.6 s on average, 1-13 s (Toledo & Zohar 2007, TRR 1999)

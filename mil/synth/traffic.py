@@ -39,10 +39,10 @@ SEEN_IN_LANE_M = 0.3
 #: needed now, or when the gap is below EMERGENCY_GAP_M.
 EMERGENCY_DECEL_MPS2 = 4.0
 EMERGENCY_GAP_M = 2.0
-#: Ornstein-Uhlenbeck acceleration noise: correlation time and standard deviation; it is
-#: switched off while braking harder than NOISE_OFF_BELOW_MPS2.
+#: Ornstein-Uhlenbeck acceleration noise: correlation time (the standard deviation is
+#: TrafficConfig.accel_noise_std_mps2); it is switched off while braking harder than
+#: NOISE_OFF_BELOW_MPS2.
 NOISE_TAU_S = 2.0
-NOISE_STD_MPS2 = 0.15
 NOISE_OFF_BELOW_MPS2 = -2.0
 ACTUATOR_LAG_S = 0.2  # first-order lag from desired to actual acceleration
 CLAMP_MARGIN_M = 0.3  # the hard no-overlap guarantee keeps at least this gap
@@ -306,7 +306,7 @@ class TrafficSim(LaneChanges, CutinInjection):
         emergency = (b_kin > EMERGENCY_DECEL_MPS2) | (gap < EMERGENCY_GAP_M)
         a_des = np.where(emergency, np.minimum(a_del, a_idm), a_del)
         f["noise"] += (-f["noise"] * DT_S / NOISE_TAU_S
-                       + NOISE_STD_MPS2 * np.sqrt(2 * DT_S / NOISE_TAU_S)
+                       + self.cfg.accel_noise_std_mps2 * np.sqrt(2 * DT_S / NOISE_TAU_S)
                        * self.rng.standard_normal(n))
         a_des = a_des + f["noise"] * (a_des > NOISE_OFF_BELOW_MPS2)
         return f["a"] + (a_des - f["a"]) * (DT_S / ACTUATOR_LAG_S)

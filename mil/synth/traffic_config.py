@@ -56,6 +56,9 @@ class TrafficConfig:
     #: Car following on the improved IDM (equilibrium gap s0 + v T near v0 too) instead of
     #: the IDM (mil.synth.driver_models); the highd drivers use it.
     improved_idm: bool = False
+    #: Standard deviation of the drivers' Ornstein-Uhlenbeck acceleration noise (2 s
+    #: correlation time): imperfect speed keeping, so followers drift closer and back.
+    accel_noise_std_mps2: float = 0.15
     #: Mean size of the platoons that arrive together in one lane (1: single vehicles,
     #: Poisson arrivals). Above 1, arrivals are compound Poisson: each event brings
     #: 1 + Geometric vehicles, the slowest in front (platoons formed upstream behind slow
