@@ -34,6 +34,12 @@ def eidm_accel(v, v0, T, a, b, s0, gap, v_l, a_l, has_leader, improved=False):
         a_idm = np.where(has_leader, free - a * (s_star / gap) ** 2, free)
     a_lt = np.minimum(a_l, a)
     cond = v_l * dv <= -2 * gap * a_lt
+    if improved:
+        # A leader standing still (v_l = a_l = 0) meets the first case's condition with
+        # 0 <= 0, where its formula is 0 / 0 (read as 0: "no braking needed"); the second
+        # case's -v^2 / (2 gap) is the kinematic answer. (The classic path keeps the
+        # original behaviour for reproducibility; there the emergency reflex catches it.)
+        cond &= a_lt < 0.0
     denom = v_l ** 2 - 2 * gap * a_lt
     cah1 = v ** 2 * a_lt / np.where(np.abs(denom) > 1e-9, denom, 1e-9)
     cah2 = a_lt - np.maximum(dv, 0.0) ** 2 / (2 * gap)

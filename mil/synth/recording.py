@@ -35,12 +35,15 @@ __all__ = ["DENSITY_FLOW_VEH_PER_H", "FRAME_RATE_HZ", "GENERATOR_VERSION", "INJE
 #: version must be regenerated to be reproducible; tests/test_synth.py's fixture test fails
 #: when the output changes without the fixture being regenerated). 3: as of commit c79b0ac;
 #: 4: signed ttc (real highD's convention), comfortable braking far above v0; 5: the highd
-#: profile draws a state per driving direction (new state ``slow``) and calibrated drivers.
-GENERATOR_VERSION = 5
+#: profile draws a state per driving direction (new state ``slow``) and calibrated drivers;
+#: 6: the highd drivers follow the IIDM and arrive in platoons, busy recordings, highd
+#: durations drawn from real highD's (docs/highd.md).
+GENERATOR_VERSION = 6
 #: The oldest version whose output equals this one's for the classic profile and for the
 #: highd profile with an explicit ``--traffic`` state (of free, dense, congested,
-#: stop_and_go) and ``--drivers`` (of default, cautious, sporty), the options the shipped
-#: data and the held-out test sets use: data made with those since is reproducible.
+#: stop_and_go), ``--drivers`` (of default, cautious, sporty) and ``--duration-s``, the
+#: options the shipped data and the held-out test sets use: data made with those since is
+#: reproducible.
 SAME_OUTPUT_WITH_EXPLICIT_STATE_SINCE = 4
 #: Vehicles per hour and direction of the --density presets. "dense" gives a
 #: full-size recording (about 350,000 track rows for 900 s on 3+3 lanes, like highD's).
