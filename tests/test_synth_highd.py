@@ -33,6 +33,15 @@ def test_iidm_keeps_its_time_gap_near_the_desired_speed():
         assert free == pytest.approx(a * (1 - (20.0 / v0) ** 4))
 
 
+def test_highd_drivers_stop_behind_a_standing_leader_before_its_standstill_gap():
+    """5 m/s, 6 m behind a leader standing still (v = a = 0): stopping within the 4 m to
+    the standstill gap s0 = 2 m needs 25 / 8 = 3.1 m/s^2. The classic model's CAH reads
+    this case as 0 / 0 = "no braking needed" and brakes only about b (2 m/s^2)."""
+    args = (5.0, 30.0, 1.0, 1.5, 2.0, 2.0, 6.0, 0.0, 0.0, True)
+    assert float(eidm_accel(*args, improved=True)) < -25.0 / 8.0
+    assert float(eidm_accel(*args)) > -2.2  # unchanged: the classic output stays the same
+
+
 def test_platoon_arrivals_share_a_lane_with_the_slowest_in_front():
     cfg = TrafficConfig(platoon_mean_size=3.0, truck_share=0.0, flow_veh_per_h=2000.0)
     sim = TrafficSim(cfg, np.random.default_rng(4))
