@@ -327,7 +327,8 @@ def test_each_profile_has_its_own_default_drivers():
 
 
 def test_slow_state_caps_the_speed_in_one_direction_only():
-    cfg = SynthConfig(duration_s=40.0, seed=3, profile="highd", cutin_rate_per_h=0.0)
+    cfg = SynthConfig(duration_s=40.0, seed=3, profile="highd", cutin_rate_per_h=0.0,
+                      drivers="default")  # the state, not the drivers, is tested here
     tcfg, _ = profiles.traffic_config(dataclasses.replace(cfg, traffic="free"), 3.8,
                                       np.random.default_rng(1))
     tcfg = dataclasses.replace(tcfg, flow_veh_per_h=2500.0, bottleneck_speed_mps=15.0,
