@@ -16,10 +16,12 @@ per recording. The traffic states (``--traffic`` forces one for both directions)
 
 The ``highd`` profile is calibrated against aggregate statistics of real highD recordings
 (30 recordings, 47,108 vehicles; the target table and what the generator reaches are in
-docs/highd.md, measured with ``mil synth --stats``): each driving direction is free or
-dense, and in some recordings one direction is slowed (slow, congested or stop_and_go;
-:data:`HIGHD_SLOWED_WEIGHTS`); the drivers are the ``highd`` population (shorter time
-gaps, a wider spread of desired speeds, readier lane changes than ``default``); the truck
+docs/highd.md, measured with ``mil synth --stats``): both driving directions are dense in
+a busy recording, otherwise each is free or (rarely) dense, and in some recordings one
+direction is slowed (slow, congested or stop_and_go; :data:`HIGHD_SLOWED_WEIGHTS`); the
+duration is drawn from real highD's unless given; the drivers are the ``highd``
+population (the IIDM with shorter time gaps, platoon arrivals, a wider spread of desired
+speeds, more acceleration noise, an overtaking's quicker return than ``default``); the truck
 share is drawn in 10-25 % (highD: 17.3 % of vehicles), a speed limit of none, 120 or 130
 km/h (highD's speedLimit -1, 33.33, 36.11), trucks 14-19 m long (highD's median 16.67 m),
 trucks allowed as the SV of injected cut-ins, cut-ins down to 12 m/s and measurement
