@@ -62,13 +62,14 @@ class Limit:
 
 #: Size limits per input kind (MiB). The defaults are far above any real input: a scenario
 #: YAML is ~2 KB, its trajectory ~100 KB (a 3600 s scenario at 0.04 s: ~11 MB), a system
-#: file ~3 KB, a full highD tracks file ~45-70 MB, an FMU ~1-10 MB. Parsing costs about
+#: file ~3 KB, a full highD tracks file ~45-70 MB (a congested 20-minute synthetic one of
+#: `mil synth --profile highd` ~320 MB: mil reads what mil writes), an FMU ~1-10 MB. Parsing costs about
 #: 4-7x the file size in memory, so the limits also bound memory.
 LIMITS = {
     "scenario": Limit("scenario", "MIL_MAX_SCENARIO_MB", 1, "scenario YAML file"),
     "trajectory": Limit("trajectory", "MIL_MAX_TRAJECTORY_MB", 32, "trajectory CSV file"),
     "system": Limit("system", "MIL_MAX_SYSTEM_MB", 1, "system YAML file"),
-    "highd": Limit("highd", "MIL_MAX_HIGHD_MB", 256, "highD CSV file"),
+    "highd": Limit("highd", "MIL_MAX_HIGHD_MB", 512, "highD CSV file"),
     "fmu": Limit("fmu", "MIL_MAX_FMU_MB", 256, "FMU archive (and its unpacked size)"),
 }
 
