@@ -11,14 +11,14 @@ from __future__ import annotations
 import copy
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 import torch
 from tqdm import tqdm
 
-from fmus.predictor.predictor_core import DomainEnvelope, blend_to_persistence, fit_domain
+from fmus.predictor.predictor_core import DomainEnvelope, fit_domain
 from mil.errors import InputError
 from training.dataset import (
     Dataset,
@@ -361,9 +361,15 @@ def check_compatible(ckpt: dict, dataset: Dataset, where: str) -> None:
 
 def predict(model: torch.nn.Module, ckpt: dict, seqs: list[EventSequence],
             device: str | torch.device = "cpu") -> list[np.ndarray]:
-    """Predictions [m/s²] (T, H) for whole sequences from a zero state (streaming order)."""
+    """Predictions [m/s²] (T, H) for whole sequences from a zero state (streaming order),
+    with the LSTM's out-of-domain fallback as the predictor core applies it."""
     norm = ckpt["norm"]
-    x, _, _ = to_arrays(seqs, norm)
+    env = None
+    if ckpt["architecture"] == "lstm" and ckpt.get("domain") is not None:
+        env = DomainEnvelope(ckpt["domain"], len(ckpt["features"]))
+    net_seqs = seqs if env is None else \
+        [replace(s, features=env.network_input(s.features)) for s in seqs]
+    x, _, _ = to_arrays(net_seqs, norm)
     model = model.to(device).eval()
     with torch.no_grad():
         out = model(torch.from_numpy(x).to(device)).cpu().numpy().astype(np.float64)
@@ -371,9 +377,7 @@ def predict(model: torch.nn.Module, ckpt: dict, seqs: list[EventSequence],
     out = out * t_std + t_mean
     preds = [out[i, :s.length] + (s.raw["a_sv_mps2"][:, None] if norm.get("residual") else 0.0)
              for i, s in enumerate(seqs)]
-    if ckpt["architecture"] == "lstm" and ckpt.get("domain") is not None:
-        # the shipped predictor's fallback outside the training envelope (predictor_core)
-        env = DomainEnvelope(ckpt["domain"], len(ckpt["features"]))
-        preds = [blend_to_persistence(p, env.weight(s.features), s.raw["a_sv_mps2"])
+    if env is not None:  # the shipped predictor's fallback outside the training envelope
+        preds = [env.apply(p, env.weight(s.features), s.raw["a_sv_mps2"], ckpt["horizon_s"])
                  for p, s in zip(preds, seqs, strict=True)]
     return preds

@@ -132,7 +132,7 @@ class LstmPredictor:
         _features.check_speeds(raw["v_sv_mps"], raw["v_pv_mps"])
         feats = _features.compute_features(raw, self.features)
         self.domain_weight = float(self.domain.weight(feats))
-        x = (feats - self._mean) / self._std
+        x = (self.domain.network_input(feats) - self._mean) / self._std
         z = np.maximum(self._w_in @ x + self._b_in, 0.0)
         n = self.hidden
         for i in range(self.lstm_layers):
@@ -149,7 +149,7 @@ class LstmPredictor:
         if self.residual:
             y = y + a_now
         if self.domain_weight < 1.0:
-            y = _features.blend_to_persistence(y, self.domain_weight, a_now)
+            y = self.domain.apply(y, self.domain_weight, a_now, self.horizon_s)
         return y
 
     @property
@@ -184,7 +184,7 @@ class LstmPredictor:
             raise ValueError("features: contain NaN or inf")
         n_seq, n_t, _ = feats.shape
         n = self.hidden
-        x_norm = (feats - self._mean) / self._std
+        x_norm = (self.domain.network_input(feats) - self._mean) / self._std
         z_all = np.maximum(x_norm @ self._w_in.T + self._b_in, 0.0)  # (N, T, fc)
         for i in range(self.lstm_layers):
             n_in = z_all.shape[-1]
@@ -212,5 +212,5 @@ class LstmPredictor:
             if self.residual:
                 y = y + a_now[..., None]
             if self.domain.enabled:
-                y = _features.blend_to_persistence(y, self.domain.weight(feats), a_now)
+                y = self.domain.apply(y, self.domain.weight(feats), a_now, self.horizon_s)
         return y[0] if single else y

@@ -116,18 +116,33 @@ def compute_features(
     return np.stack([np.broadcast_to(columns[n](), shape) for n in names], axis=-1)
 
 
+#: What the core does with a frame outside the training envelope (``meta["domain"]
+#: ["fallback"]``; docs/fmus.md "Domain check and fallback"); w = the domain weight:
+#: ``persistence``: w · LSTM + (1 − w) · a(t) at every horizon;
+#: ``zero``: w · LSTM (blend towards 0 m/s²);
+#: ``decay``: w · LSTM + (1 − w) · a(t) · exp(−h / DECAY_TIME_S) (persistence fading out);
+#: ``clip``: the network is fed the features clipped to the envelope (its state too), no blend;
+#: ``none``: the network's prediction as it is (``in_domain`` is still reported).
+FALLBACKS: tuple[str, ...] = ("persistence", "zero", "decay", "clip", "none")
+DEFAULT_FALLBACK = "persistence"  # resources without a ``fallback`` entry
+#: Time constant of the ``decay`` fallback, set before any comparison (not tuned): about the
+#: duration of a braking or accelerating manoeuvre's onset and release.
+DECAY_TIME_S = 1.0
+
+
 class DomainEnvelope:
     """Per-feature range of the training data and the fallback outside it (``meta["domain"]``).
 
-    ``meta["domain"] = {"min": [...], "max": [...], "margin": [...]}``, one entry per
-    feature. :meth:`weight` is 1 inside [min, max] and falls linearly to 0 as the feature
-    furthest outside goes ``margin`` beyond it; predictions are then blended towards
-    persistence (the current acceleration held): ``w · LSTM + (1 − w) · a(t)``. Without a
-    ``domain`` entry (resources made before it existed) the weight is always 1.
+    ``meta["domain"] = {"min": [...], "max": [...], "margin": [...], "fallback": name}``, one
+    entry per feature. :meth:`weight` is 1 inside [min, max] and falls linearly to 0 as the
+    feature furthest outside goes ``margin`` beyond it; what happens then is the
+    ``fallback`` (:data:`FALLBACKS`; default persistence). Without a ``domain`` entry
+    (resources made before it existed) the weight is always 1.
     """
 
     def __init__(self, domain: dict | None, n_features: int):
         self.enabled = domain is not None
+        self.fallback = DEFAULT_FALLBACK
         if domain is None:
             self.lo = np.full(n_features, -np.inf)
             self.hi = np.full(n_features, np.inf)
@@ -142,18 +157,44 @@ class DomainEnvelope:
         self.lo, self.hi, self.margin = arrays
         if np.any(self.lo > self.hi) or np.any(~(self.margin > 0)):
             raise ValueError("domain: need min <= max and margin > 0 for every feature")
+        self.fallback = domain.get("fallback", DEFAULT_FALLBACK)
+        if self.fallback not in FALLBACKS:
+            raise ValueError(f"domain.fallback: {self.fallback!r} is not one of {list(FALLBACKS)}")
 
     def weight(self, feats: np.ndarray) -> np.ndarray:
         """Blend weight of the network in [0, 1] for features of shape (..., F)."""
         excess = np.maximum(self.lo - feats, feats - self.hi) / self.margin
         return np.clip(1.0 - np.max(np.maximum(excess, 0.0), axis=-1), 0.0, 1.0)
 
+    def network_input(self, feats: np.ndarray) -> np.ndarray:
+        """The features the network is fed: clipped to the envelope for ``clip``."""
+        if self.enabled and self.fallback == "clip":
+            return np.clip(feats, self.lo, self.hi)
+        return feats
 
-def fit_domain(features: np.ndarray) -> dict:
+    def apply(self, pred: np.ndarray, weight: np.ndarray | float, a_now: np.ndarray | float,
+              horizon_s: np.ndarray | list[float]) -> np.ndarray:
+        """Predictions (..., H) after the fallback of frames with weight < 1."""
+        if not self.enabled or self.fallback in ("clip", "none"):
+            return pred
+        a = np.asarray(a_now, dtype=np.float64)[..., None]
+        if self.fallback == "persistence":
+            target = a
+        elif self.fallback == "zero":
+            target = 0.0 * a
+        else:  # decay
+            target = a * np.exp(-np.asarray(horizon_s, dtype=np.float64) / DECAY_TIME_S)
+        w = np.asarray(weight, dtype=np.float64)[..., None]
+        return w * pred + (1.0 - w) * target
+
+
+def fit_domain(features: np.ndarray, fallback: str = DEFAULT_FALLBACK) -> dict:
     """``meta["domain"]`` from the training frames (N, F): their range, margin half a std."""
+    if fallback not in FALLBACKS:
+        raise ValueError(f"fallback {fallback!r} is not one of {list(FALLBACKS)}")
     std = features.std(axis=0)
     return {"min": features.min(axis=0).tolist(), "max": features.max(axis=0).tolist(),
-            "margin": np.maximum(0.5 * std, 1e-3).tolist(), "fallback": "persistence"}
+            "margin": np.maximum(0.5 * std, 1e-3).tolist(), "fallback": fallback}
 
 
 def blend_to_persistence(pred: np.ndarray, weight: np.ndarray | float,
