@@ -28,15 +28,15 @@ from fmus.predictor.predictor_core import FALLBACKS, LstmPredictor, read_resourc
 from training.dataset import EventSequence, load_dataset, split_events
 from training.heldout import Condition, build_condition, condition_sequences
 
-#: Seeds 4101–4105 are used nowhere else (training 2026, scenarios 2027, held-out 3101–3106).
+#: Seeds 4101–4106 are used nowhere else (training 2026, scenarios 2027, held-out 3101–3106).
 SELECTION_CONDITIONS: tuple[Condition, ...] = (
     Condition("emergency_cutins", ("--lanes", "3", "--density", "dense", "--cutin-rate", "360",
                                    "--seed", "4101", "--recordings", "6", "--duration-s", "600"),
               car_following=10, text="classic generator, dense, 360 cut-ins/h"),
-    Condition("congested_highd_drivers", ("--profile", "highd", "--traffic", "congested",
-                                          "--drivers", "highd", "--seed", "4102",
-                                          "--recordings", "3", "--duration-s", "300"),
-              text="congested traffic, calibrated highd drivers"),
+    Condition("congested_cautious", ("--profile", "highd", "--traffic", "congested",
+                                     "--drivers", "cautious", "--seed", "4106",
+                                     "--recordings", "3", "--duration-s", "300"),
+              text="congested traffic, cautious drivers"),
     Condition("stop_and_go_highd_drivers", ("--profile", "highd", "--traffic", "stop_and_go",
                                             "--drivers", "highd", "--seed", "4103",
                                             "--recordings", "3", "--duration-s", "300"),
