@@ -124,7 +124,10 @@ def compute_features(
 #: ``clip``: the network is fed the features clipped to the envelope (its state too), no blend;
 #: ``none``: the network's prediction as it is (``in_domain`` is still reported).
 FALLBACKS: tuple[str, ...] = ("persistence", "zero", "decay", "clip", "none")
-DEFAULT_FALLBACK = "persistence"  # resources without a ``fallback`` entry
+DEFAULT_FALLBACK = "persistence"  # resources without a ``fallback`` entry (made before it)
+#: What training writes (``fit_domain``): chosen by ``training/fallback_selection.py`` on
+#: the fallback-selection set, never on a test split (docs/training.md).
+CHOSEN_FALLBACK = "decay"
 #: Time constant of the ``decay`` fallback, set before any comparison (not tuned): about the
 #: duration of a braking or accelerating manoeuvre's onset and release.
 DECAY_TIME_S = 1.0
@@ -188,7 +191,7 @@ class DomainEnvelope:
         return w * pred + (1.0 - w) * target
 
 
-def fit_domain(features: np.ndarray, fallback: str = DEFAULT_FALLBACK) -> dict:
+def fit_domain(features: np.ndarray, fallback: str = CHOSEN_FALLBACK) -> dict:
     """``meta["domain"]`` from the training frames (N, F): their range, margin half a std."""
     if fallback not in FALLBACKS:
         raise ValueError(f"fallback {fallback!r} is not one of {list(FALLBACKS)}")

@@ -171,3 +171,76 @@ def test_bounded_features_stay_bounded_at_standstill_and_contact():
     assert f[:, names.index("d_clip_m")].max() <= 150.0
     assert f[:, names.index("thw_inv_1ps")].max() <= 4.0
     assert f[:, names.index("ttc_inv_clip_1ps")].max() <= 2.0
+
+
+def _enveloped_core(tmp_path, fallback, lo_v=10.0, hi_v=40.0):
+    """Random resources whose envelope bounds only v_sv_mps (margin 1), with ``fallback``."""
+    folder = pc.write_random_resources(tmp_path / fallback, hidden=16, head_units=8, seed=4)
+    meta = json.loads((folder / "meta.json").read_text())
+    n = len(meta["features"])
+    lo, hi = [-1e9] * n, [1e9] * n
+    i_v = meta["features"].index("v_sv_mps")
+    lo[i_v], hi[i_v] = lo_v, hi_v
+    meta["domain"] = {"min": lo, "max": hi, "margin": [1.0] * n, "fallback": fallback}
+    (folder / "meta.json").write_text(json.dumps(meta))
+    return pc.LstmPredictor.load(folder), i_v
+
+
+def _crossing_raw(n: int = 80) -> dict[str, np.ndarray]:
+    """A sequence that leaves the v_sv envelope [10, 40] in the middle and comes back."""
+    raw = _raw(n, seed=7)
+    raw["v_sv_mps"] = np.where((np.arange(n) > 30) & (np.arange(n) < 50), 4.0, 20.0)
+    return raw
+
+
+@pytest.mark.parametrize("fallback", pc.FALLBACKS)
+def test_every_fallback_leaves_in_domain_predictions_unchanged(tmp_path, fallback):
+    ref, _ = _enveloped_core(tmp_path, "none")
+    core, _ = _enveloped_core(tmp_path, fallback)
+    raw = _raw(50, seed=3)
+    raw["v_sv_mps"] = np.clip(raw["v_sv_mps"], 10.0, 40.0)
+    np.testing.assert_array_equal(core.predict_sequence(raw), ref.predict_sequence(raw))
+    assert np.all(core.domain.weight(pc.compute_features(raw, core.features)) == 1.0)
+
+
+@pytest.mark.parametrize("fallback", pc.FALLBACKS)
+def test_fallback_streaming_equals_batch_across_an_excursion(tmp_path, fallback):
+    core, _ = _enveloped_core(tmp_path, fallback)
+    raw = _crossing_raw()
+    batch = core.predict_sequence(raw)
+    stream = np.array([core.step({k: float(v[t]) for k, v in raw.items()})
+                       for t in range(len(raw["d_m"]))])
+    np.testing.assert_allclose(stream, batch, atol=1e-6)
+
+
+def test_fallbacks_far_outside_the_envelope(tmp_path):
+    """Weight 0: what each fallback predicts instead of the network."""
+    raw = _crossing_raw()
+    a = raw["a_sv_mps2"]
+    t_out = np.arange(len(a))[(np.arange(len(a)) > 30) & (np.arange(len(a)) < 50)]
+    none, i_v = _enveloped_core(tmp_path, "none")
+    y_none = none.predict_sequence(raw)
+    h = np.asarray(none.horizon_s)
+    expected = {"persistence": np.repeat(a[:, None], len(h), axis=1),
+                "zero": np.zeros((len(a), len(h))),
+                "decay": a[:, None] * np.exp(-h / pc.DECAY_TIME_S)}
+    for fb, want in expected.items():
+        core, _ = _enveloped_core(tmp_path, fb)
+        y = core.predict_sequence(raw)
+        np.testing.assert_allclose(y[t_out], want[t_out], atol=1e-12)
+        np.testing.assert_array_equal(y[:31], y_none[:31])  # before the excursion: the network
+    # clip: the network is fed v_sv_mps = 10 (the envelope's edge), state included; the
+    # other features are computed from the raw speed as always.
+    clip, _ = _enveloped_core(tmp_path, "clip")
+    feats = pc.compute_features(raw, clip.features)
+    feats[:, i_v] = np.clip(feats[:, i_v], 10.0, 40.0)
+    np.testing.assert_allclose(clip.predict_sequence(raw), none.predict_sequence(feats),
+                               atol=1e-12)
+    assert not np.allclose(clip.predict_sequence(raw)[t_out], y_none[t_out])
+    assert clip.domain_weight == 1.0 and clip.step({k: float(v[40]) for k, v in raw.items()}) \
+        is not None and not clip.in_domain  # in_domain still reports the excursion
+
+
+def test_unknown_fallback_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="domain.fallback"):
+        _enveloped_core(tmp_path, "magic")

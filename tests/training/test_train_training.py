@@ -212,3 +212,27 @@ def test_evaluate_scores_each_heldout_condition_in_its_own_table(toy_dir, tmp_pa
         "lstm < persistence at every horizon >= 1 s", "lstm <= 1.1 x persistence at every horizon"]
     assert (hd / "tiny_2lanes" / "heldout.json").is_file()
     assert "Held-out tiny_2lanes" in (tmp_path / "ev" / "index.html").read_text()
+
+
+@pytest.mark.parametrize("fallback", ["clip", "decay"])
+def test_evaluation_applies_the_cores_fallback(trained, toy_dataset, tmp_path, fallback):
+    """`mil evaluate` (training.train.predict) scores the LSTM with the fallback its
+    meta.json names, exactly as the core streams it, out of the envelope too."""
+    split, res = trained
+    ckpt = dict(res.checkpoint)
+    s = toy_dataset.subset(split.test)[0]
+    dom = dict(ckpt["domain"])
+    # Shrink the envelope so that part of the event lies outside it.
+    mid = np.median(s.features, axis=0)
+    dom.update(min=np.minimum(mid, s.features.max(axis=0)).tolist(),
+               max=np.maximum(mid, s.features.min(axis=0)).tolist(), fallback=fallback)
+    ckpt["domain"] = dom
+    core = export_lstm(res.model, ckpt, tmp_path)
+    assert core.domain.fallback == fallback
+    assert np.any(core.domain.weight(s.features) < 1.0)
+    ref = predict(res.model, ckpt, [s])[0]
+    stream = np.array([core.step({k: float(v[t]) for k, v in s.raw.items()})
+                       for t in range(s.length)])
+    assert np.max(np.abs(stream - ref)) < 1e-5
+    plain = predict(res.model, {**ckpt, "domain": None}, [s])[0]
+    assert np.max(np.abs(ref - plain)) > 1e-3  # the fallback did act

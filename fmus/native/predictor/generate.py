@@ -111,6 +111,12 @@ def dims_header(core: predictor_core.LstmPredictor, n_weight_bytes: int) -> str:
         arr("DOMAIN_LO", "double", [_c_double(x) for x in core.domain.lo]),
         arr("DOMAIN_HI", "double", [_c_double(x) for x in core.domain.hi]),
         arr("DOMAIN_MARGIN", "double", [_c_double(x) for x in core.domain.margin]),
+        "/* out-of-domain fallback (meta.json domain.fallback; predictor_features.FALLBACKS) */",
+        *(f"#define FALLBACK_{name.upper()} {i}"
+          for i, name in enumerate(predictor_core.FALLBACKS)),
+        f"#define FALLBACK FALLBACK_{core.domain.fallback.upper()}",
+        f"#define DECAY_TIME_S {float(predictor_core.DECAY_TIME_S)!r}",
+        arr("HORIZON_S", "double", [repr(float(h)) for h in core.horizon_s]),
         arr("FEATURES", "int", [str(vocab.index(f)) for f in core.features]),
         arr("NORM_MEAN", "double", [repr(float(x)) for x in core._mean]),
         arr("NORM_STD", "double", [repr(float(x)) for x in core._std]),

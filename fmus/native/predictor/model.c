@@ -222,7 +222,13 @@ static double lstm_step(const ModelConst *k, ModelState *s, const double raw[6],
     double feats[N_FEATURES], x[N_FEATURES], z[FC_UNITS > HIDDEN ? FC_UNITS : HIDDEN];
     for (int f = 0; f < N_FEATURES; f++) feats[f] = feature(FEATURES[f], raw);
     double w = domain_weight(feats);
-    for (int f = 0; f < N_FEATURES; f++) x[f] = (feats[f] - NORM_MEAN[f]) / NORM_STD[f];
+    for (int f = 0; f < N_FEATURES; f++) {
+#if FALLBACK == FALLBACK_CLIP /* the network sees the features clipped to the envelope */
+        x[f] = (fmin(fmax(feats[f], DOMAIN_LO[f]), DOMAIN_HI[f]) - NORM_MEAN[f]) / NORM_STD[f];
+#else
+        x[f] = (feats[f] - NORM_MEAN[f]) / NORM_STD[f];
+#endif
+    }
     dense_t(k->w_in, k->b_in, x, N_FEATURES, FC_UNITS, 1, z);
     int n_z = FC_UNITS;
     for (int i = 0; i < LSTM_LAYERS; i++) {
@@ -256,7 +262,13 @@ static double lstm_step(const ModelConst *k, ModelState *s, const double raw[6],
     dense_t(k->w_out, k->b_out, head_in, n_head, N_OUT, 0, pred);
     for (int r = 0; r < N_OUT; r++) {
         pred[r] += RESIDUAL ? raw[2] : 0.0;
-        if (w < 1.0) pred[r] = w * pred[r] + (1.0 - w) * raw[2]; /* towards persistence */
+#if FALLBACK == FALLBACK_PERSISTENCE
+        if (w < 1.0) pred[r] = w * pred[r] + (1.0 - w) * raw[2];
+#elif FALLBACK == FALLBACK_ZERO
+        if (w < 1.0) pred[r] = w * pred[r];
+#elif FALLBACK == FALLBACK_DECAY /* persistence fading out: a(t) exp(-h / DECAY_TIME_S) */
+        if (w < 1.0) pred[r] = w * pred[r] + (1.0 - w) * raw[2] * exp(-HORIZON_S[r] / DECAY_TIME_S);
+#endif
     }
     s->steps += 1;
     return w;
