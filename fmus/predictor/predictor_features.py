@@ -4,7 +4,7 @@ The one implementation of the features, used by training (``training/dataset.py`
 numpy core (``predictor_core.py``), the FMU and, through generated constants, the native
 predictor: the feature vocabulary and sets, the bounds of the bounded features, the
 tolerance for reversed standstill speeds, and the per-feature training envelope with its
-fallback to persistence (docs/fmus.md "Domain check and fallback").
+fallbacks outside it (docs/fmus.md "Domain check and fallback").
 """
 from __future__ import annotations
 
@@ -198,13 +198,6 @@ def fit_domain(features: np.ndarray, fallback: str = CHOSEN_FALLBACK) -> dict:
     std = features.std(axis=0)
     return {"min": features.min(axis=0).tolist(), "max": features.max(axis=0).tolist(),
             "margin": np.maximum(0.5 * std, 1e-3).tolist(), "fallback": fallback}
-
-
-def blend_to_persistence(pred: np.ndarray, weight: np.ndarray | float,
-                         a_now: np.ndarray | float) -> np.ndarray:
-    """``w · pred + (1 − w) · a(t)`` over the horizon axis (the last one)."""
-    w = np.asarray(weight, dtype=np.float64)[..., None]
-    return w * pred + (1.0 - w) * np.asarray(a_now, dtype=np.float64)[..., None]
 
 
 def check_speeds(v_sv_mps: float, v_pv_mps: float) -> None:

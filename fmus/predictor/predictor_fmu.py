@@ -48,8 +48,8 @@ class MilPredictor(fmi_base.DeclaredSlave):
                       "(the model's first horizon point)", "m/s2")
         d.boolean_output("in_domain", "true while every input feature lies inside the "
                          "training envelope (resources/lstm/meta.json domain); outside it the "
-                         "predictions blend towards persistence (docs/fmus.md)")
-        d.real_output("domain_weight", "weight of the LSTM in the blend with persistence: 1 "
+                         "predictions fall back as domain.fallback says (docs/fmus.md)")
+        d.real_output("domain_weight", "weight of the LSTM in the blend with the fallback: 1 "
                       "inside the envelope, 0 a margin beyond it", "1")
         for k in range(1, N_PRED + 1):
             d.real_output(f"a_pred_{k}", f"predicted SV acceleration at t + {k * GRID_STEP_S:.1f}"
