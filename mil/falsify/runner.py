@@ -37,7 +37,7 @@ class SystemRunner:
                    cosim.fmu_hashes(), cosim)
 
     def jobs(self, scenarios: list, first_index: int = 0) -> list[Job]:
-        from mil.sim.master import scenario_hash
+        from mil.scenario.model import scenario_hash
 
         out = []
         for k, sc in enumerate(scenarios):

@@ -5,6 +5,7 @@ field, unit and criterion).
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import re
 from dataclasses import dataclass, field
@@ -207,3 +208,16 @@ def _f(x: float, digits: int = 4) -> float:
     return x if not math.isfinite(x) else round(x, digits)
 
 
+def scenario_hash(scenario) -> str:
+    """SHA-256 over the scenario's YAML file and its trajectory file."""
+    h = hashlib.sha256()
+    path = Path(scenario.path) if scenario.path else None
+    if path and path.exists():
+        h.update(path.read_bytes())
+        traj = path.parent / scenario.trajectory_file
+        if traj.exists():
+            h.update(traj.read_bytes())
+    else:  # in-memory scenario: hash its content
+        h.update(repr(scenario.to_dict()).encode())
+        h.update(scenario.trajectory.to_csv(index=False).encode())
+    return h.hexdigest()

@@ -27,7 +27,6 @@ loaded; each run creates fresh instances.
 from __future__ import annotations
 
 import ctypes
-import hashlib
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -144,7 +143,7 @@ class _Port:
         self.vr = (ctypes.c_uint * max(self.n, 1))(*vrs)
         self.buf = (ctype * max(self.n, 1))()
         self.np = np.ctypeslib.as_array(self.buf)[: self.n]
-        self.dst = self.buf  # where fmi2GetReal writes: see _bind_outputs
+        self.dst = self.buf  # where fmi2GetReal writes: see write_into
 
     def write_into(self, vec: np.ndarray, first: int) -> None:
         """Let output reads land directly in ``vec[first:first + n]`` (no copy per step)."""
@@ -261,7 +260,8 @@ class _Binding:
         # the value vector: every output of every instance, then this step's scenario inputs
         vec = np.zeros(n_out + self.series.shape[1])
         vec[:n_out] = _start_values(out_names, ifaces)  # until first read
-        _bind_outputs(out_ports, vec)
+        for real in (ports["Real"] for ports in out_ports.values() if "Real" in ports):
+            real[0].write_into(vec, int(real[1][0]))  # Real outputs land in their slots
         n = self.n_steps
         record = np.full((n + 1, n_out), np.nan)
         current = ["initialisation"]  # the instance being called, for the error message
@@ -466,15 +466,6 @@ def _output_ports(order: list[str], ifaces: Mapping[str, FmuInterface]
     return out_names, out_ports
 
 
-def _bind_outputs(out_ports: dict[str, dict[str, tuple[_Port, np.ndarray]]],
-                  vec: np.ndarray) -> None:
-    """Real outputs are read straight into their (contiguous) slots of ``vec``."""
-    for ports in out_ports.values():
-        if "Real" in ports:
-            port, slots = ports["Real"]
-            port.write_into(vec, int(slots[0]))
-
-
 def _start_values(out_names: list[str], ifaces: Mapping[str, FmuInterface]) -> np.ndarray:
     """The outputs' start values from the model descriptions (booleans as 0/1)."""
     values = np.zeros(len(out_names))
@@ -498,18 +489,3 @@ class _Interrupted(Exception):
 
 def _describe(exc: Exception) -> str:
     return (str(exc).strip() or type(exc).__name__).rstrip(".")
-
-
-def scenario_hash(scenario) -> str:
-    """SHA-256 over the scenario's YAML file and its trajectory file."""
-    h = hashlib.sha256()
-    path = Path(scenario.path) if scenario.path else None
-    if path and path.exists():
-        h.update(path.read_bytes())
-        traj = path.parent / scenario.trajectory_file
-        if traj.exists():
-            h.update(traj.read_bytes())
-    else:  # in-memory scenario: hash its content
-        h.update(repr(scenario.to_dict()).encode())
-        h.update(scenario.trajectory.to_csv(index=False).encode())
-    return h.hexdigest()

@@ -24,10 +24,11 @@ from mil.errors import (
 )
 from mil.report import ReportWriter, RunInfo
 from mil.scenario import load_scenarios
+from mil.scenario.model import scenario_hash
 from mil.sim.fmu_cache import file_sha256
 from mil.sim.fmu_check import check_fmus
 from mil.sim.jobs import ERROR, FAIL, PASS, Job, JobResult
-from mil.sim.master import CoSimulation, scenario_hash
+from mil.sim.master import CoSimulation
 from mil.sim.pool import run_jobs
 from mil.sim.system import System, load_system, system_path
 from mil.sim.wiring import FmuInterface, check_wiring

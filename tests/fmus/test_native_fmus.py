@@ -242,31 +242,21 @@ def test_two_native_controllers_do_not_disturb_each_other(native_fmu_paths):
         b.close()
 
 
-def test_native_controller_other_horizon_is_a_clear_error(native_fmu_paths):
+@pytest.mark.parametrize("settings, named", [
+    ({"horizon_steps": 20}, "horizon_steps"),  # the generated QP data is for one horizon
+    # w_accel = w_jerk = 0: the condensed QP's Hessian need not be positive definite, which
+    # the active-set method needs; refused as by the Python core
+    ({"w_accel": 0.0, "w_jerk": 0.0}, "w_accel"),
+])
+def test_native_controller_refuses_settings_it_cannot_solve(native_fmu_paths, settings, named):
     fmu = FmuRunner(native_fmu_paths["controller"], "ctl")
     try:
         fmu.fmu.setupExperiment(startTime=0.0)
         fmu.fmu.enterInitializationMode()
-        fmu.set(horizon_steps=20)
+        fmu.set(**settings)
         with pytest.raises(FMICallException) as info:
             fmu.fmu.exitInitializationMode()
         assert info.value.status == FMI_ERROR
-        assert any("horizon_steps" in m for _, m in fmu.log)
-    finally:
-        fmu.close(terminate=False)
-
-
-def test_native_controller_not_strictly_convex_is_a_clear_error(native_fmu_paths):
-    """w_accel = w_jerk = 0: the condensed QP's Hessian need not be positive definite,
-    which the active-set method needs; refused as by the Python core."""
-    fmu = FmuRunner(native_fmu_paths["controller"], "ctl")
-    try:
-        fmu.fmu.setupExperiment(startTime=0.0)
-        fmu.fmu.enterInitializationMode()
-        fmu.set(w_accel=0.0, w_jerk=0.0)
-        with pytest.raises(FMICallException) as info:
-            fmu.fmu.exitInitializationMode()
-        assert info.value.status == FMI_ERROR
-        assert any("w_accel" in m for _, m in fmu.log)
+        assert any(named in m for _, m in fmu.log)
     finally:
         fmu.close(terminate=False)
