@@ -23,6 +23,12 @@ from pathlib import Path
 
 from mil.cli import main as mil
 from mil.synth import GENERATOR_VERSION
+from mil.synth.recording import (
+    INJECTED_COLUMNS,
+    INJECTED_CUTINS_FILE,
+    REJECTED_CUTINS_FILE,
+    write_table,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -79,14 +85,14 @@ def _synth_in_parallel(out: Path, calls: list[list[str]], jobs: int = 6) -> None
     if failed:  # every call waited for: none is left writing into the folder being removed
         raise SystemExit("mil synth failed: " + "; ".join(" ".join(a) for a in failed))
     out.mkdir(parents=True, exist_ok=True)
-    for name in ("injected_cutins.csv", "injected_cutins_rejected.csv"):
+    for name, columns in ((INJECTED_CUTINS_FILE, list(INJECTED_COLUMNS)),
+                          (REJECTED_CUTINS_FILE, [*INJECTED_COLUMNS, "reason"])):
         parts = [pd.read_csv(side / name) for side in sides]
-        merged = pd.concat([p for p in parts if len(p)] or parts[:1], ignore_index=True)
-        merged = merged.sort_values(["recording_id", "lane_change_frame", "sv_id"])
-        merged.to_csv(out / name, index=False, lineterminator="\n")
+        ids = sorted({int(i) for p in parts for i in p["recording_id"]})
+        write_table(out / name, parts, ids, columns)  # as one `mil synth` call writes it
     for side in sides:
         for p in side.glob("*_*.csv"):
-            if not p.name.startswith("injected_"):
+            if p.name not in (INJECTED_CUTINS_FILE, REJECTED_CUTINS_FILE):
                 shutil.move(str(p), out / p.name)
 
 
@@ -133,6 +139,7 @@ def make_training(dest: Path = REPO / "training" / "data") -> None:
         # provenance without the temporary folder's name, so reruns give the same bytes
         meta = json.loads((out / "extract.json").read_text())
         meta["highd_dir"] = _dataset(*training_synth_calls())
+        meta["scenario_options"]["dataset"] = meta["highd_dir"]
         (dest / "extract.json").write_text(json.dumps(meta, indent=2) + "\n")
     print(f"training data in {dest}")
 

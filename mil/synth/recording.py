@@ -175,16 +175,16 @@ def synthesize(out_dir: str | Path, config: SynthConfig, progress: bool = True) 
         stats[rid] = rec.stats
         # Ground truth after every recording: an interrupted run leaves a consistent folder.
         done = ids[:k + 1]
-        truth = _write_table(out_dir / INJECTED_CUTINS_FILE, truths, done,
+        truth = write_table(out_dir / INJECTED_CUTINS_FILE, truths, done,
                              list(INJECTED_COLUMNS))
-        _write_table(out_dir / REJECTED_CUTINS_FILE, rejects, done,
+        write_table(out_dir / REJECTED_CUTINS_FILE, rejects, done,
                      [*INJECTED_COLUMNS, "reason"])
     path = out_dir / INJECTED_CUTINS_FILE
     return {"out_dir": out_dir, "recording_ids": ids, "injected_cutins": path,
             "n_cutins": int(len(truth)), "stats": stats}
 
 
-def _write_table(path: Path, parts: list[pd.DataFrame], ids: list[int],
+def write_table(path: Path, parts: list[pd.DataFrame], ids: list[int],
                  columns: list[str]) -> pd.DataFrame:
     """Write per-recording rows; rows of other recordings already in the file are kept."""
     parts = [p for p in parts if len(p)]
