@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from fmus.predictor.predictor_core import FALLBACKS, LstmPredictor, read_resources
+from fmus.predictor.predictor_features import DomainEnvelope
 from training.dataset import EventSequence, load_dataset, split_events
 from training.heldout import Condition, build_condition, condition_sequences
 
@@ -85,31 +86,36 @@ def _rmse(preds: list[np.ndarray], seqs: list[EventSequence], frames=None) -> di
 
 
 def candidate_predictions(weights: dict, meta: dict, seqs: list[EventSequence],
-                          idm_params: dict) -> tuple[dict[str, list[np.ndarray]], np.ndarray]:
-    """{candidate: predictions per sequence} (the core's own fallbacks run through the core)
-    and the domain weight of every frame."""
-    from training.baselines import idm_predict
+                          idm_params: dict) -> tuple[dict[str, list[np.ndarray]], list[np.ndarray]]:
+    """{candidate: predictions per sequence} and the domain weight of every frame per sequence.
+
+    The network runs twice, as fed under ``none`` and under ``clip`` (the only fallback that
+    changes its input); the blending fallbacks are ``none``'s output through the core's own
+    :meth:`DomainEnvelope.apply`, the call that ends :meth:`LstmPredictor.predict_sequence`."""
+    from training.baselines import constant_accel_predict, idm_predict
 
     out = {}
-    for fb in FALLBACKS:
+    for fb in ("none", "clip"):
         core = LstmPredictor(weights, {**meta, "domain": {**meta["domain"], "fallback": fb}})
         out[fb] = [core.predict_sequence(s.raw) for s in seqs]
-    w = [core.domain.weight(s.features) for s in seqs]
+    w = [core.domain.weight(s.features) for s in seqs]  # the same for every fallback
+    for fb in FALLBACKS:
+        if fb not in out:
+            blend = DomainEnvelope({**meta["domain"], "fallback": fb}, len(meta["features"]))
+            out[fb] = [blend.apply(p, wi, s.raw["a_sv_mps2"], core.horizon_s)
+                       for p, wi, s in zip(out["none"], w, seqs, strict=True)]
     idm = idm_predict(seqs, core.horizon_s, idm_params)
     out["idm"] = [wi[:, None] * p + (1.0 - wi[:, None]) * q
                   for wi, p, q in zip(w, out["none"], idm, strict=True)]
-    out["persistence_predictor"] = [np.repeat(s.raw["a_sv_mps2"][:, None], len(core.horizon_s),
-                                              axis=1) for s in seqs]
-    return out, np.concatenate(w)
+    out["persistence_predictor"] = constant_accel_predict(seqs, core.horizon_s)
+    return {fb: out[fb] for fb in (*FALLBACKS, "idm", "persistence_predictor")}, w
 
 
 def score_set(weights: dict, meta: dict, seqs: list[EventSequence], idm_params: dict) -> dict:
-    preds, w = candidate_predictions(weights, meta, seqs, idm_params)
-    ends = np.cumsum([s.length for s in seqs])
-    starts = ends - np.array([s.length for s in seqs])
+    preds, w_per_seq = candidate_predictions(weights, meta, seqs, idm_params)
+    w = np.concatenate(w_per_seq)
     res = {"n_events": len(seqs), "n_frames": int(w.size), "n_frames_out": int((w < 1).sum()),
-           "n_events_out": int(sum(1 for a, b in zip(starts, ends, strict=True)
-                                   if (w[a:b] < 1).any())), "models": {}}
+           "n_events_out": int(sum(bool((wi < 1).any()) for wi in w_per_seq)), "models": {}}
     for name, p in preds.items():
         res["models"][name] = {"all": _rmse(p, seqs), "out_of_envelope": _rmse(p, seqs, w < 1)}
     return res
