@@ -42,3 +42,17 @@ def test_no_default_is_shown_twice(capsys, command):
     text = help_text(capsys, command)
     assert not re.search(r"\(default[^)]*\) \(default", text)
     assert "(default: None)" not in text and "(default: [])" not in text
+
+
+def test_the_parser_imports_no_heavy_library():
+    """`mil --help` (and every command's start) builds the parser of every subcommand: that
+    must not load numpy, pandas, torch, CasADi or fmpy (they load inside each command's run)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from mil.cli import build_parser; build_parser(); "
+            "print(sorted(m for m in ('numpy', 'pandas', 'torch', 'casadi', 'fmpy') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "[]", out

@@ -5,7 +5,7 @@ HELP = "search parametric cut-ins for one that makes a system violate an STL pro
 
 
 def add_arguments(parser) -> None:
-    from mil.falsify.optimizers import OPTIMIZERS
+    from mil.falsify import OPTIMIZERS
 
     parser.add_argument("--system", required=True, metavar="NAME",
                         help="system under test (shipped: mpc, lstm, lstm_mpc, human; or a "

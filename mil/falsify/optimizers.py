@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 
-OPTIMIZERS = ("random", "random_log", "cma", "cma_bandit")
 #: CMA-ES initial step, in units of each parameter's range: a third of the box, so the
 #: first generation already spreads over most of it (Hansen's advice: ~1/4-1/3 of it).
 CMA_SIGMA0 = 0.3

@@ -16,8 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from mil.errors import InputError
+from mil.falsify import OPTIMIZERS
 from mil.falsify.cutin import GeneratorOptions, checked, cutin_scenario, param_space
-from mil.falsify.optimizers import OPTIMIZERS, make_optimizer
+from mil.falsify.optimizers import make_optimizer
 from mil.falsify.runner import SystemRunner, score
 from mil.falsify.spec import load_spec
 
