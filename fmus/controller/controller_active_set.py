@@ -48,14 +48,13 @@ class Solution:
 
 
 class _Factor:
-    """Cholesky factor L of M_FF for an ordered free set F, M_ij = a_i . k_j, kept with its
-    inverse (both grow by a row per added row; the C keeps L alone and substitutes: at these
+    """Cholesky factor L of M_FF for an ordered free set F, M_ij = a_i . k_j, kept as its
+    inverse only (it grows by a row per added row; the C keeps L and substitutes: at these
     sizes numpy's per-call cost, not the arithmetic, decides)."""
 
     def __init__(self, a: np.ndarray, k: np.ndarray, capacity: int):
         self.a, self.k = a, k
         self.rows: list[int] = []
-        self.l = np.zeros((capacity, capacity))
         self.l_inv = np.zeros((capacity, capacity))
 
     def column(self, i: int) -> np.ndarray:
@@ -73,7 +72,6 @@ class _Factor:
         if not schur > DEPENDENCE_TOL * m_ii:
             return False
         s = np.sqrt(schur)
-        self.l[f, :f], self.l[f, f] = w, s
         self.l_inv[f, :f], self.l_inv[f, f] = -(w @ l_inv) / s, 1.0 / s
         self.rows.append(i)
         return True
@@ -90,7 +88,6 @@ class _Factor:
             except np.linalg.LinAlgError:
                 l_ = None
             if l_ is not None and np.all(np.diag(l_) ** 2 > DEPENDENCE_TOL * np.diag(m_ff)):
-                self.l[:f, :f] = l_
                 self.l_inv[:f, :f] = np.linalg.solve(l_, np.eye(f))
                 self.rows = list(rows)
                 return []

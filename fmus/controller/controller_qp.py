@@ -133,18 +133,15 @@ def constraints(lay: Layout, ad: np.ndarray, bd: np.ndarray,
     return Constraints(a_dense, n_dyn, row_jerk, row_safety, row_speed)
 
 
-def hessian_dense(p, lay: Layout, has_target: bool, use_ref: bool,
-                  structural: bool = False) -> np.ndarray:
-    """H of the cost 0.5 z'Hz + g'z for a mode (``p``: the MpcParams); ``structural``: every
-    entry any mode and any weight can fill, set to a non-zero."""
+def hessian_dense(p, lay: Layout, has_target: bool, use_ref: bool) -> np.ndarray:
+    """H of the cost 0.5 z'Hz + g'z for a mode (``p``: the MpcParams)."""
     n = lay.n
-    w = (lambda value, on: 1.0) if structural else (lambda value, on: value if on else 0.0)
-    w_gap = w(p.w_gap, has_target)
-    w_v_rel = w(p.w_v_rel, has_target)
-    w_speed = w(p.w_speed, not has_target)
-    w_ref = w(p.w_ref, use_ref)
-    w_accel, w_jerk = w(p.w_accel, True), w(p.w_jerk, True)
-    tg = p.time_gap_s if not structural else 1.0
+    w_gap = p.w_gap if has_target else 0.0
+    w_v_rel = p.w_v_rel if has_target else 0.0
+    w_speed = p.w_speed if not has_target else 0.0
+    w_ref = p.w_ref if use_ref else 0.0
+    w_accel, w_jerk = p.w_accel, p.w_jerk
+    tg = p.time_gap_s
     h = np.zeros((lay.nz, lay.nz))
     for k in range(1, n + 1):
         ig, ivr, iv, ia = (lay.ix(k, i) for i in range(N_STATES))

@@ -166,9 +166,6 @@ static fmi2Status solve(Instance *inst, const Params *p, int has_target, int use
         return fmi2OK;
     }
     double u0 = fmin(fmax(u[0], lo), hi);
-    memcpy(s->u, u, sizeof u);
-    memcpy(s->x0, x0, sizeof s->x0);
-    for (int i = 0; i < NROW; i++) s->slack[i] = c->present[i] ? slack[i] : 0.0;
     memcpy(s->y, y, sizeof y);
     memcpy(s->free, freeset, sizeof freeset);
     s->u_prev = u0;

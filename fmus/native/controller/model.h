@@ -6,11 +6,10 @@
 #include "qp_layout.h" /* generated from controller_core */
 
 /* Everything a solve depends on besides the inputs and parameters (copied with the FMU
- * state): the warm start, the last plan and the sample clock. */
+ * state): the warm start and the sample clock. */
 typedef struct {
     double y[NROW];            /* the rows' multipliers (warm start) */
     unsigned char free[NROW];  /* the active set's free rows (warm start) */
-    double u[HORIZON], x0[N_STATES], slack[NROW]; /* the last plan (predicted()) */
     double u_prev;
     int started, last_status, last_fallback;
     double clock_s, next_sample_s, solved_at_s;

@@ -129,7 +129,6 @@ MIL_CLONES
 static void dense_t(const DENSE_WEIGHT_T *restrict w_t, const double *restrict b,
                     const double *restrict x, int n_in, int n_out, int relu,
                     double *restrict y) {
-    int r0 = 0;
     for (int r = 0; r < n_out; r++) y[r] = 0.0;
     for (int j = 0; j < n_in; j++) {
         const double xj = x[j];
