@@ -185,11 +185,11 @@ def cutin_scenario(recording, event: pd.Series, options: ScenarioOptions | None 
         criteria=default_criteria(event),
         trajectory=traj,
         cutin={key: float(event[column]) for key, column in _CUTIN_METRICS.items()},
-        road=_road(recording, idx, r_sv[0], lane, int(event["from_lane"])),
+        road=_road(recording, r_sv[0], lane, int(event["from_lane"])),
     )
 
 
-def _road(recording, idx: TrackIndex, r_sv: int, lane: int, from_lane: int) -> Road | None:
+def _road(recording, r_sv: int, lane: int, from_lane: int) -> Road | None:
     """The lanes of the SV's driving direction from recordingMeta's markings (None when the
     recording has none, e.g. a bare tracks table, or the PV's lane is not a neighbour)."""
     if "direction" not in recording.tracks.columns or abs(lane - from_lane) != 1:
