@@ -10,9 +10,10 @@
    shipped scenarios (lstm_mpc), median / p99 / max. Target: median <= 0.2 ms, p99 <= 1 ms.
    Then command parity: the native loops' controller inputs into the Python core.
 3. Closed-loop real-time factor per shipped system: Python FMUs and native FMUs through
-   mil's master (fmpy), and the native FMUs in libcosim (C++ master, the SSP export of the
-   same system and scenario). Target: lstm_mpc native >= 500x real time on one core. Then
-   where a native lstm_mpc step goes: each FMU's doStep, the QP solves, mil's master.
+   mil's master (fmpy) with its stepping loop in Python and in C (mil.sim.stepper, the
+   default), and the native FMUs in libcosim (C++ master, the SSP export of the same system
+   and scenario). Target: lstm_mpc native >= 500x real time on one core. Then where a
+   native lstm_mpc step goes: each FMU's doStep, the QP solves, mil's master.
 4. Sweep: scenarios x controller time-gap variants (mpc), 2 workers, Python vs native FMUs,
    wall time (worker start-up included). ``--sweep-variants 34`` gives 1,020 runs with the
    30 shipped scenarios.
@@ -20,7 +21,9 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import ctypes
+import os
 import statistics
 import sys
 import tempfile
@@ -291,81 +294,126 @@ def _libcosim_rtf(system_name: str, native: dict, scenario: Path,
     return sim_s / statistics.median(walls), sim_s / statistics.median(cpus)
 
 
-def closed_loop(python: dict, native: dict, scenario: Path, repeat: int) -> None:
-    from mil.sim.system import SHIPPED_SYSTEMS
+@contextlib.contextmanager
+def master_loop(mode: str):
+    """Runs inside use the master's C loop (mode "c", mil.sim.stepper) or its Python loop."""
+    from mil.sim import stepper
 
-    print(f"\n3. closed loop, one scenario ({scenario.stem}), median of {repeat}, real-time "
-          "factor (simulated s / wall s)")
-    print("(in brackets: by the process's CPU time, which preemption by other jobs does not "
-          "inflate)")
-    print(f"{'system':16} {'Python fmpy':>12} {'native fmpy':>18} {'ratio':>6} "
-          f"{'native libcosim':>18}")
+    old = os.environ.get("MIL_MASTER_LOOP")
+    os.environ["MIL_MASTER_LOOP"] = mode
+    stepper.reset()
+    if mode == "c" and stepper.library() is None:
+        raise SystemExit("no C compiler: the master's C loop is not available")
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop("MIL_MASTER_LOOP", None)
+        else:
+            os.environ["MIL_MASTER_LOOP"] = old
+        stepper.reset()
+
+
+def _timed_runs(binding, mode: str, repeat: int) -> tuple[list[float], list[float]]:
+    """Wall and CPU seconds of ``repeat`` runs (after a warm-up) with the given loop."""
+    walls, cpus = [], []
+    with master_loop(mode):
+        binding.simulate()
+        for _ in range(repeat):
+            t0, c0 = time.perf_counter(), time.process_time()
+            r = binding.simulate()
+            walls.append(time.perf_counter() - t0)
+            cpus.append(time.process_time() - c0)
+            if r.status != "ok":
+                raise SystemExit(f"{binding.cosim.system.name}: {r.message}")
+    return walls, cpus
+
+
+def closed_loop(python: dict, native: dict, scenario: Path, repeat: int) -> None:
     import yaml
 
-    from mil.sim.system import system_path
+    from mil.sim.system import SHIPPED_SYSTEMS, system_path
 
+    print(f"\n3. closed loop, one scenario ({scenario.stem}), median of {repeat}, real-time "
+          "factor (simulated s / wall s), interleaved")
+    print("mil's master (fmpy) with its stepping loop in Python or in C (mil.sim.stepper, the "
+          "default); in brackets: by the process's CPU time, which preemption does not inflate")
+    print(f"{'system':16} {'Python FMUs':>12} {'native, Python loop':>20} "
+          f"{'native, C loop':>18} {'ratio':>6} {'native libcosim':>18}")
     for name in SHIPPED_SYSTEMS:
         needs = {f["fmu"] for f in yaml.safe_load(system_path(name).read_text())["fmus"].values()}
         if not needs <= set(native):
-            print(f"{name:10} (uses {', '.join(sorted(needs - set(native)))}: no native build)")
+            print(f"{name:16} (uses {', '.join(sorted(needs - set(native)))}: no native build)")
             continue
         [bp], [bn] = (_closed_loops(name, f, [scenario]) for f in (python, native))
-        bp.simulate(), bn.simulate()  # warm-up
-        tp, tn, cn = [], [], []
-        for _ in range(repeat):
-            for b, times in ((bp, tp), (bn, tn)):
-                t0, c0 = time.perf_counter(), time.process_time()
-                r = b.simulate()
-                times.append(time.perf_counter() - t0)
-                if b is bn:
-                    cn.append(time.process_time() - c0)
-                if r.status != "ok":
-                    raise SystemExit(f"{name}: {r.message}")
+        runs: dict[str, tuple[list, list]] = {k: ([], []) for k in ("py", "n_py", "n_c")}
+        for _ in range(repeat):  # one run of each per round: all see the same machine load
+            for key, binding, mode in (("py", bp, "python"), ("n_py", bn, "python"),
+                                       ("n_c", bn, "c")):
+                w, c = _timed_runs(binding, mode, 1)
+                runs[key][0].extend(w)
+                runs[key][1].extend(c)
         sim_s = bp.n_steps * bp.h
-        rp, rn = sim_s / statistics.median(tp), sim_s / statistics.median(tn)
-        rn_cpu = sim_s / statistics.median(cn)
+        rtf = {k: (sim_s / statistics.median(w), sim_s / statistics.median(c))
+               for k, (w, c) in runs.items()}
         try:
             lw, lc = _libcosim_rtf(name, native, scenario, repeat)
             rl = f"{lw:9.0f}x ({lc:.0f}x)"
         except ImportError:
             rl = f"{'(no libcosimpy)':>18}"
-        print(f"{name:16} {rp:11.0f}x {rn:9.0f}x ({rn_cpu:.0f}x) {rn / rp:5.1f}x {rl}")
+        cols = " ".join(f"{rtf[k][0]:{w}.0f}x ({rtf[k][1]:.0f}x)"
+                        for k, w in (("n_py", 11), ("n_c", 9)))
+        print(f"{name:16} {rtf['py'][0]:11.0f}x {cols} {rtf['n_c'][0] / rtf['py'][0]:5.1f}x "
+              f"{rl}")
+    print("ratio: native FMUs with the C loop against Python FMUs (same scenario, same round)")
 
 
 def step_breakdown(native: dict, scenario: Path, repeat: int) -> None:
-    """Where a closed-loop step of lstm_mpc goes with the native FMUs in mil's master:
-    each FMU's fmi2DoStep (timed around the call, ~0.3 us of Python timing included), the
-    QP solves inside the controller's (its solve_time_s), and the rest (the master: input
-    and output exchange through ctypes, recording)."""
+    """Where a closed-loop step of lstm_mpc goes with the native FMUs in mil's master, with
+    its Python loop (each FMU's fmi2DoStep timed around the call from Python, ~0.3 us of
+    timing included; the QP solves inside the controller's, its solve_time_s; the rest is
+    the master) and with its C loop (the total: the same doSteps, the master's share is
+    what the Python loop's master share shrinks to)."""
     [b] = _closed_loops("lstm_mpc", native, [scenario])
-    b.simulate()  # warm-up
-    spent: dict[str, float] = {}
-    for inst, fmu in b.cosim.system.fmus.items():
-        slave = b.cosim.loaded[fmu.fmu].slave(inst)
-        raw = slave.raw["fmi2DoStep"]
+    c_walls, c_cpus = _timed_runs(b, "c", repeat)
+    with master_loop("python"):
+        b.simulate()  # warm-up
+        spent: dict[str, float] = {}
+        for inst, fmu in b.cosim.system.fmus.items():
+            slave = b.cosim.loaded[fmu.fmu].slave(inst)
+            raw = slave.raw["fmi2DoStep"]
 
-        def timed(*args, raw=raw, inst=inst, clock=time.perf_counter):
-            t0 = clock()
-            status = raw(*args)
-            spent[inst] = spent.get(inst, 0.0) + clock() - t0
-            return status
-        slave.raw["fmi2DoStep"] = timed
-    walls, solves, cpu = [], 0.0, 0.0
-    for _ in range(repeat):
-        t0, c0 = time.perf_counter(), time.process_time()
-        r = b.simulate()
-        walls.append(time.perf_counter() - t0)
-        cpu += time.process_time() - c0
-        solves += float(np.sum(r.outputs["controller.solve_time_s"]))
+            def timed(*args, raw=raw, inst=inst, clock=time.perf_counter):
+                t0 = clock()
+                status = raw(*args)
+                spent[inst] = spent.get(inst, 0.0) + clock() - t0
+                return status
+            slave.raw["fmi2DoStep"] = timed
+        walls, solves, cpu = [], 0.0, 0.0
+        try:
+            for _ in range(repeat):
+                t0, c0 = time.perf_counter(), time.process_time()
+                r = b.simulate()
+                walls.append(time.perf_counter() - t0)
+                cpu += time.process_time() - c0
+                solves += float(np.sum(r.outputs["controller.solve_time_s"]))
+        finally:
+            for inst, fmu in b.cosim.system.fmus.items():
+                slave = b.cosim.loaded[fmu.fmu].slave(inst)
+                slave.raw["fmi2DoStep"] = slave.fmu._functions["fmi2DoStep"]
     n = b.n_steps * repeat
     total = sum(walls)
-    print(f"\nwhere a step goes, lstm_mpc native through fmpy ({b.n_steps} steps x {repeat}): "
+    print(f"\nwhere a step goes, lstm_mpc native, Python loop ({b.n_steps} steps x {repeat}): "
           f"{total / n * 1e6:.0f} us per step ({cpu / n * 1e6:.0f} us of CPU), wall time:")
     for inst, t in sorted(spent.items(), key=lambda kv: -kv[1]):
         extra = f" (QP solves {solves / n * 1e6:.0f})" if inst == "controller" else ""
         print(f"  {inst + ' doStep':22} {t / n * 1e6:7.1f} us {100 * t / total:5.1f} %{extra}")
     rest = total - sum(spent.values())
     print(f"  {'master (exchange etc.)':22} {rest / n * 1e6:7.1f} us {100 * rest / total:5.1f} %")
+    fmus_us = sum(spent.values()) / n * 1e6
+    c_us, c_cpu_us = (statistics.median(x) / b.n_steps * 1e6 for x in (c_walls, c_cpus))
+    print(f"with the C loop (median run): {c_us:.0f} us per step ({c_cpu_us:.0f} us of CPU); "
+          f"less the doSteps above: {c_us - fmus_us:.1f} us of master per step")
 
 
 # -- 4. sweep -----------------------------------------------------------------------------
@@ -415,7 +463,7 @@ def main() -> None:
     skip = set(args.skip.split(","))
     with tempfile.TemporaryDirectory(prefix="mil-bench-") as tmp:
         python, native = build(Path(tmp))
-        print(f"machine load average: {__import__('os').getloadavg()[0]:.1f}")
+        print(f"machine load average: {os.getloadavg()[0]:.1f}")
         if "1" not in skip:
             step_costs(python, native, args.steps)
         if "2" not in skip:

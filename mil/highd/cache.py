@@ -43,6 +43,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from mil.user_cache import cache_root
+
 #: Bump whenever the reader's validation or normalisation (the content of a Recording) or
 #: this file layout changes: entries of another version are never used.
 FORMAT_VERSION = "mil-highd-cache-2"
@@ -59,9 +61,7 @@ def enabled_by_env() -> bool:
 
 def cache_dir() -> Path:
     """Folder of the highD entries: ``$MIL_CACHE_DIR/highd``, default ``~/.cache/mil/highd``."""
-    root = os.environ.get("MIL_CACHE_DIR")
-    base = Path(root).expanduser() if root else Path.home() / ".cache" / "mil"
-    return base / "highd"
+    return cache_root() / "highd"
 
 
 def file_stamps(files: dict[str, Path]) -> dict[str, list] | None:

@@ -51,9 +51,13 @@ def provenance(info: RunInfo) -> dict:
             versions[pkg] = version(pkg)
         except Exception:  # noqa: BLE001 - not installed
             continue
+    from mil.sim import stepper
+
     return {
         "versions": versions,
         "platform": platform.platform(),
+        # the master's stepping loop in this process: "c" (mil.sim.stepper) or "python"
+        "master_loop": "c" if stepper.library() else "python",
         "fmus": info.fmus,
         "systems": info.systems,
         "seed": info.seed,

@@ -21,6 +21,10 @@ An FMU call returning Error/Fatal, or a NaN output, ends the run with status ``e
 the FMU's own log message (captured through the FMI logger callback). The same inputs give
 bit-identical outputs: no randomness, no wall-clock dependency, fixed order.
 
+Steps 2 and 3 run in C where a C compiler is at hand (:mod:`mil.sim.stepper`: the same
+calls in the same order as the Python loop of :mod:`mil.sim.exchange`, so the same results
+bit for bit, at ~1 µs of master time per step instead of ~35 µs).
+
 FMUs are extracted once per process (content-hash keyed) and their shared libraries stay
 loaded; each run creates fresh instances.
 """
@@ -36,7 +40,17 @@ import numpy as np
 
 from mil.errors import InputError, Problem, ValidationError
 from mil.scenario.model import derived_series, is_derived
-from mil.sim.fmu_cache import FMI_STATUS, _LoadedFmu, _Slave, check_status, file_sha256, load_fmu
+from mil.sim import stepper
+from mil.sim.exchange import (
+    InPorts,
+    LoopState,
+    NanOutput,
+    Port,
+    PythonLoop,
+    output_ports,
+    start_values,
+)
+from mil.sim.fmu_cache import FMI_STATUS, _LoadedFmu, _Slave, file_sha256, load_fmu
 from mil.sim.system import System, Value
 from mil.sim.wiring import FmuInterface, check_wiring, step_order
 
@@ -133,21 +147,6 @@ def _resolve_value(value: Value, scenario, system: System, fld: str, n_rows: int
 
 
 # --- the master ---------------------------------------------------------------------------
-
-
-class _Port:
-    """Value references of one FMU instance, grouped by type, with reusable buffers."""
-
-    def __init__(self, vrs: list[int], ctype):
-        self.n = len(vrs)
-        self.vr = (ctypes.c_uint * max(self.n, 1))(*vrs)
-        self.buf = (ctype * max(self.n, 1))()
-        self.np = np.ctypeslib.as_array(self.buf)[: self.n]
-        self.dst = self.buf  # where fmi2GetReal writes: see write_into
-
-    def write_into(self, vec: np.ndarray, first: int) -> None:
-        """Let output reads land directly in ``vec[first:first + n]`` (no copy per step)."""
-        self.dst = (ctypes.c_double * self.n).from_buffer(vec, first * vec.itemsize)
 
 
 class CoSimulation:
@@ -251,7 +250,7 @@ class _Binding:
         order = cosim.order
         slaves = {i: cosim.loaded[system.fmus[i].fmu].slave(i) for i in order}
         ifaces = {i: cosim.interfaces[system.fmus[i].fmu] for i in order}
-        out_names, out_ports = _output_ports(order, ifaces)
+        out_names, out_ports = output_ports(order, ifaces)
         n_out = len(out_names)
         slot_of = {name: i for i, name in enumerate(out_names)}
         in_ports = self._input_ports(order, ifaces, slot_of)
@@ -259,27 +258,14 @@ class _Binding:
         contact_slot = slot_of.get(system.signals.get("collision", ""))
         # the value vector: every output of every instance, then this step's scenario inputs
         vec = np.zeros(n_out + self.series.shape[1])
-        vec[:n_out] = _start_values(out_names, ifaces)  # until first read
-        for real in (ports["Real"] for ports in out_ports.values() if "Real" in ports):
-            real[0].write_into(vec, int(real[1][0]))  # Real outputs land in their slots
+        vec[:n_out] = start_values(out_names, ifaces)  # until first read
         n = self.n_steps
         record = np.full((n + 1, n_out), np.nan)
-        current = ["initialisation"]  # the instance being called, for the error message
-
-        def exchange(k: int) -> None:
-            """Communication point t_k: inputs then outputs, FMU by FMU in step order."""
-            vec[n_out:] = self.series[k]
-            for inst in order:
-                current[0] = inst
-                self._set_inputs(slaves[inst], in_ports[inst], vec)
-                self._get_outputs(slaves[inst], out_ports[inst], vec)
-            self._check_nan(vec[:n_out], out_names, k * self.h)
-            record[k] = vec[:n_out]
-
-        def collided() -> bool:
-            return contact_slot is not None and vec[contact_slot] > 0.5
-
-        status, message, steps = self._run_loop(order, slaves, exchange, collided, current)
+        lib = stepper.library()
+        args = (order, slaves, in_ports, out_ports, out_names, vec, self.series, record,
+                contact_slot, self.h)
+        loop = stepper.CLoop(lib, *args) if lib else PythonLoop(*args)
+        status, message, steps = self._run_loop(order, slaves, loop)
         log = [f"{inst}: [{FMI_STATUS[min(st, 5)]}] {m.strip()}"
                for inst in order for st, m in slaves[inst].messages if m.strip()]
         rows = steps + 1  # an error row may be partial; a collision ends the run early
@@ -291,48 +277,42 @@ class _Binding:
         return RunResult(sc.name, system.name, status, message, t_s, outputs, signals, log,
                          time.perf_counter() - t0, steps)
 
-    def _run_loop(self, order: list[str], slaves: dict[str, _Slave], exchange, collided,
-                  current: list[str]) -> tuple[str, str, int]:
+    def _run_loop(self, order: list[str], slaves: dict[str, _Slave], loop: LoopState
+                  ) -> tuple[str, str, int]:
         """Initialise, then step and exchange to the end or to a collision; (status, message,
         steps done). Every instance is released, also after an error."""
-        n, steps = self.n_steps, 0
+        n, k = self.n_steps, 0
         status, message = "ok", ""
         try:
             for inst in order:
-                current[0] = inst
+                loop.current = inst
                 s = slaves[inst]
                 s.instantiate()
                 s.fmu.setupExperiment(startTime=0.0, stopTime=n * self.h)
                 self._set_params(s, self.params[inst])
             for inst in order:
-                current[0] = inst
+                loop.current = inst
                 slaves[inst].fmu.enterInitializationMode()
-            exchange(0)  # initial values (initialisation mode)
+            loop.exchange(0)  # initial values (initialisation mode)
             for inst in order:
-                current[0] = inst
+                loop.current = inst
                 slaves[inst].fmu.exitInitializationMode()
-            exchange(0)
-            for k in range(n):
+            loop.exchange(0)
+            while k < n:
                 if _STOP:
                     raise _Interrupted(f"interrupted at t = {k * self.h:.2f} s")
-                t_k = k * self.h
-                for inst in order:  # Jacobi: every FMU steps from the values at t_k
-                    current[0] = inst
-                    s = slaves[inst]
-                    check_status("fmi2DoStep", s.raw["fmi2DoStep"](s.fmu.component, t_k, self.h, 1))
-                steps = k + 1
-                exchange(k + 1)
-                if collided():
-                    message = f"the run ends at the collision at t = {steps * self.h:.2f} s"
+                if loop.advance(k, min(n, k + loop.chunk)):
+                    message = f"the run ends at the collision at t = {loop.steps * self.h:.2f} s"
                     break
-        except _NanOutput as exc:
+                k = loop.steps
+        except NanOutput as exc:
             status, message = "error", str(exc)
         except _Interrupted as exc:
             status, message = "interrupted", str(exc)
         except Exception as exc:  # noqa: BLE001 - FMU call failures of any kind end the run
-            s = slaves.get(current[0])
+            s = slaves.get(loop.current)
             detail = s.last_error() if s else ""
-            message = f"{current[0]}: {_describe(exc)} at t = {steps * self.h:.2f} s"
+            message = f"{loop.current}: {_describe(exc)} at t = {loop.steps * self.h:.2f} s"
             if detail:
                 message += f": {detail}"
             status = "error"
@@ -341,14 +321,14 @@ class _Binding:
                 problem = slaves[inst].release()
                 if problem and status == "ok":
                     status, message = "error", problem
-        return status, message, steps
+        return status, message, loop.steps
 
     def _input_ports(self, order: list[str], ifaces: Mapping[str, FmuInterface],
-                     slot_of: Mapping[str, int]) -> dict[str, list[tuple[_Port, np.ndarray, str]]]:
+                     slot_of: Mapping[str, int]) -> InPorts:
         """Per instance, its input ports by type; each gathers its values from the value
         vector (connected outputs, or the scenario slots after the outputs)."""
         system, n_out = self.cosim.system, len(slot_of)
-        in_ports: dict[str, list[tuple[_Port, np.ndarray, str]]] = {}
+        in_ports: InPorts = {}
         for inst in order:
             feeds: dict[str, list[tuple[int, int]]] = {"Real": [], "Integer": [], "Boolean": []}
             for c in system.connections:
@@ -362,7 +342,7 @@ class _Binding:
             in_ports[inst] = []
             for typ, pairs in feeds.items():
                 if pairs:
-                    port = _Port([p[0] for p in pairs],
+                    port = Port([p[0] for p in pairs],
                                  ctypes.c_double if typ == "Real" else ctypes.c_int)
                     in_ports[inst].append((port, np.array([p[1] for p in pairs]), typ))
         return in_ports
@@ -381,37 +361,6 @@ class _Binding:
                 s.fmu.setBoolean(vr, [bool(value)])
             elif variable.type == "String":
                 s.fmu.setString(vr, [str(value)])
-
-    @staticmethod
-    def _set_inputs(s: _Slave, ports, vec: np.ndarray) -> None:
-        c, raw = s.fmu.component, s.raw
-        for port, idx, typ in ports:
-            if typ == "Real":
-                np.take(vec, idx, out=port.np)
-                check_status("fmi2SetReal", raw["fmi2SetReal"](c, port.vr, port.n, port.buf))
-            elif typ == "Integer":
-                port.np[:] = np.rint(vec[idx])
-                check_status("fmi2SetInteger", raw["fmi2SetInteger"](c, port.vr, port.n, port.buf))
-            else:
-                port.np[:] = vec[idx] > 0.5
-                check_status("fmi2SetBoolean", raw["fmi2SetBoolean"](c, port.vr, port.n, port.buf))
-
-    @staticmethod
-    def _get_outputs(s: _Slave, ports, vec: np.ndarray) -> None:
-        c, raw = s.fmu.component, s.raw
-        for typ, (port, slots) in ports.items():
-            if typ == "Real":  # straight into the value vector (_bind_outputs)
-                check_status("fmi2GetReal", raw["fmi2GetReal"](c, port.vr, port.n, port.dst))
-                continue
-            name = "fmi2GetInteger" if typ == "Integer" else "fmi2GetBoolean"
-            check_status(name, raw[name](c, port.vr, port.n, port.buf))
-            vec[slots] = port.np
-
-    @staticmethod
-    def _check_nan(values: np.ndarray, names: list[str], t: float) -> None:
-        if np.isnan(values).any():
-            bad = [names[i] for i in np.flatnonzero(np.isnan(values))]
-            raise _NanOutput(f"NaN output {', '.join(bad[:5])} at t = {t:.2f} s")
 
     def _signals(self, outputs: dict[str, np.ndarray], rows: int) -> dict[str, np.ndarray]:
         """Canonical criteria signals; an FMU input resolves to whatever feeds it."""
@@ -441,46 +390,6 @@ class _Binding:
                 except ValueError:
                     continue
         return signals
-
-
-def _output_ports(order: list[str], ifaces: Mapping[str, FmuInterface]
-                  ) -> tuple[list[str], dict[str, dict[str, tuple[_Port, np.ndarray]]]]:
-    """Every output of every instance as "inst.var" (its slot in the value vector is its
-    index), and per instance its output ports by type with their slots."""
-    out_names: list[str] = []
-    out_ports: dict[str, dict[str, tuple[_Port, np.ndarray]]] = {}
-    for inst in order:
-        by_type: dict[str, list] = {"Real": [], "Integer": [], "Boolean": []}
-        for v in ifaces[inst].variables.values():
-            if v.causality == "output" and v.type in by_type:
-                by_type[v.type].append(v)
-        out_ports[inst] = {}
-        for typ, vs in by_type.items():
-            if not vs:
-                continue
-            slots = np.arange(len(out_names), len(out_names) + len(vs))
-            out_names += [f"{inst}.{v.name}" for v in vs]
-            port = _Port([v.value_reference for v in vs],
-                         ctypes.c_double if typ == "Real" else ctypes.c_int)
-            out_ports[inst][typ] = (port, slots)
-    return out_names, out_ports
-
-
-def _start_values(out_names: list[str], ifaces: Mapping[str, FmuInterface]) -> np.ndarray:
-    """The outputs' start values from the model descriptions (booleans as 0/1)."""
-    values = np.zeros(len(out_names))
-    for i, name in enumerate(out_names):
-        inst, var = name.split(".", 1)
-        start = ifaces[inst].variables[var].start
-        try:
-            values[i] = float(start) if start is not None else 0.0
-        except (TypeError, ValueError):
-            values[i] = 1.0 if str(start).lower() == "true" else 0.0
-    return values
-
-
-class _NanOutput(Exception):
-    pass
 
 
 class _Interrupted(Exception):
