@@ -114,33 +114,46 @@ fmi2Status model_update_outputs(Instance *inst) {
         }                                                                                     \
         memcpy(y + r0, acc, sizeof acc);                                                      \
     }
-MIL_CLONES
+/* with an AVX-512 clone too: 128 accumulators are 8 of its registers (16 AVX2 ones);
+ * 17-18 us instead of 21-22 us per product on this machine's Xeon, the same sums */
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
 static void matvec_t(const float *restrict w_t, const float *restrict x, int n_in, int n_out,
                      float *restrict y) {
     int r0 = 0;
-    MATVEC_BLOCK(float, 64) /* 8 AVX registers of accumulators */
+    MATVEC_BLOCK(float, 128)
     MATVEC_BLOCK(float, 8)  /* the rest (any size: 4 * HIDDEN need not be a multiple of 64) */
     MATVEC_BLOCK(float, 1)
 }
 
 /* y = act(W x + b) in float64 with W input-major (w_t[j][r]); a float weight is widened
  * to float64 exactly, so the product is the same as with double storage */
+#define DENSE_BLOCK(width)                                                                    \
+    for (; r0 + (width) <= n_out; r0 += (width)) {                                            \
+        double acc[width] = {0};                                                              \
+        for (int j = 0; j < n_in; j++) {                                                      \
+            const double xj = x[j];                                                           \
+            const DENSE_WEIGHT_T *col = w_t + (size_t)j * n_out + r0;                         \
+            for (int r = 0; r < (width); r++) acc[r] += (double)col[r] * xj;                  \
+        }                                                                                     \
+        memcpy(y + r0, acc, sizeof acc);                                                      \
+    }
 MIL_CLONES
 static void dense_t(const DENSE_WEIGHT_T *restrict w_t, const double *restrict b,
                     const double *restrict x, int n_in, int n_out, int relu,
                     double *restrict y) {
-    for (int r = 0; r < n_out; r++) y[r] = 0.0;
-    for (int j = 0; j < n_in; j++) {
-        const double xj = x[j];
-        const DENSE_WEIGHT_T *col = w_t + (size_t)j * n_out;
-        for (int r = 0; r < n_out; r++) y[r] += (double)col[r] * xj;
-    }
+    int r0 = 0; /* blocks of outputs summed in registers, as in matvec_t */
+    DENSE_BLOCK(32)
+    DENSE_BLOCK(4)
+    DENSE_BLOCK(1)
     for (int r = 0; r < n_out; r++) {
         double v = y[r] + b[r];
         y[r] = relu && !(v > 0.0) ? 0.0 : v; /* not fmax: a libm call, no vectorising */
     }
 }
 #undef MATVEC_BLOCK
+#undef DENSE_BLOCK
 
 /* x[i] = tanh(x[i]) in float64, written so that the compiler vectorises it (libm's tanh,
  * one call per value, was 25 % of the step): tanh(x) = (e - 1) / (e + 1), e = exp(2x),
