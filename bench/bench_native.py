@@ -372,8 +372,8 @@ def step_breakdown(native: dict, scenario: Path, repeat: int) -> None:
     """Where a closed-loop step of lstm_mpc goes with the native FMUs in mil's master, with
     its Python loop (each FMU's fmi2DoStep timed around the call from Python, ~0.3 us of
     timing included; the QP solves inside the controller's, its solve_time_s; the rest is
-    the master) and with its C loop (the total: the same doSteps, the master's share is
-    what the Python loop's master share shrinks to)."""
+    the master) and with its C loop (the total, and a step of the plant-only system
+    `human` as the C loop's own cost)."""
     [b] = _closed_loops("lstm_mpc", native, [scenario])
     c_walls, c_cpus = _timed_runs(b, "c", repeat)
     with master_loop("python"):
@@ -410,10 +410,14 @@ def step_breakdown(native: dict, scenario: Path, repeat: int) -> None:
         print(f"  {inst + ' doStep':22} {t / n * 1e6:7.1f} us {100 * t / total:5.1f} %{extra}")
     rest = total - sum(spent.values())
     print(f"  {'master (exchange etc.)':22} {rest / n * 1e6:7.1f} us {100 * rest / total:5.1f} %")
-    fmus_us = sum(spent.values()) / n * 1e6
     c_us, c_cpu_us = (statistics.median(x) / b.n_steps * 1e6 for x in (c_walls, c_cpus))
+    # the C loop's own share: a step of `human` is the plant's (~0.02 us from C) and the
+    # exchange of its inputs and outputs, nearly all master
+    [h] = _closed_loops("human", native, [scenario])
+    h_walls, _ = _timed_runs(h, "c", repeat)
+    h_us = statistics.median(h_walls) / h.n_steps * 1e6
     print(f"with the C loop (median run): {c_us:.0f} us per step ({c_cpu_us:.0f} us of CPU); "
-          f"less the doSteps above: {c_us - fmus_us:.1f} us of master per step")
+          f"a step of human (plant only, nearly all master) {h_us:.2f} us")
 
 
 # -- 4. sweep -----------------------------------------------------------------------------

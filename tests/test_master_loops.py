@@ -122,6 +122,21 @@ def test_the_library_is_compiled_once_into_the_cache(tmp_path, monkeypatch):
     stepper.reset()
 
 
+def test_a_library_in_the_cache_that_does_not_load_is_compiled_afresh(tmp_path, monkeypatch):
+    from fmus.native.build import find_compiler
+
+    monkeypatch.setenv("MIL_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("MIL_MASTER_LOOP", raising=False)
+    broken = tmp_path / "master" / stepper.library_name(find_compiler())
+    broken.parent.mkdir(parents=True)
+    broken.write_bytes(b"not a shared library")  # e.g. built for another machine
+    stepper.reset()
+    try:
+        assert stepper.library() is not None
+    finally:
+        stepper.reset()
+
+
 def test_without_a_compiler_the_python_loop_runs(tmp_path, cutin, monkeypatch):
     monkeypatch.setenv("MIL_CACHE_DIR", str(tmp_path))
     monkeypatch.setenv("CC", "no-such-compiler")

@@ -11,6 +11,7 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import os
+import platform
 import subprocess
 import tempfile
 from pathlib import Path
@@ -75,21 +76,31 @@ def _load() -> ctypes.CDLL | None:
         cc = find_compiler()
     except FileNotFoundError:
         return None
-    source = SOURCE.read_bytes()
-    name = f"stepper-{hashlib.sha256(source + cc.encode()).hexdigest()[:16]}.so"
-    # the user's cache, else (not writable) a folder of this process's own
+    name = library_name(cc)
+    # the user's cache, else (not writable, or a library that does not load) a folder of
+    # this process's own
     for folder in (cache_root() / "master", None):
         target = _compiled(cc, folder, name)
-        if target:
+        try:
+            lib = ctypes.CDLL(str(target)) if target else None
+        except OSError:
+            lib = None
+        if lib is not None:
             break
     else:
         return None
-    lib = ctypes.CDLL(str(target))
     for fn in (lib.mil_exchange, lib.mil_advance):
         fn.restype = ctypes.c_int
     lib.mil_exchange.argtypes = [ctypes.POINTER(_CLoop), ctypes.c_longlong]
     lib.mil_advance.argtypes = [ctypes.POINTER(_CLoop), ctypes.c_longlong, ctypes.c_longlong]
     return lib
+
+
+def library_name(cc: str) -> str:
+    """The compiled loop's file name: the source, the compiler and the platform hashed (a
+    home folder may be shared by machines of other architectures)."""
+    key = SOURCE.read_bytes() + f"{cc}|{platform.machine()}|{platform.system()}".encode()
+    return f"stepper-{hashlib.sha256(key).hexdigest()[:16]}.so"
 
 
 def _compiled(cc: str, folder: Path | None, name: str) -> Path | None:
