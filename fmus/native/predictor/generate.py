@@ -16,7 +16,8 @@ from fmus.predictor import predictor_core
 from fmus.predictor.predictor_adapter import GRID_S, N_PRED  # the FMU's output grid
 
 WEIGHTS_FILE = "native_weights.bin"
-MAGIC = 0x4D494C58  # "MILX": layout 2, every matrix input-major
+MAGIC = 0x4D494C59  # "MILY": layout 3, every matrix input-major, arrays 64-byte aligned
+ALIGN = 64  # bytes: a cache line, one AVX-512 load
 
 
 def _grid_interpolation(horizon_s: list[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -95,9 +96,11 @@ def dims_header(core: predictor_core.LstmPredictor, n_weight_bytes: int) -> str:
         f"#define N_PRED {N_PRED}", f"#define RESIDUAL {int(core.residual)}",
         f"#define SAMPLE_TIME_S {core.sample_time_s!r}",
         f'#define WEIGHTS_FILE "lstm/{WEIGHTS_FILE}"', f"#define WEIGHTS_MAGIC {MAGIC}u",
+        f"#define WEIGHTS_ALIGN {ALIGN}",
         f"#define WEIGHTS_BYTES {n_weight_bytes}ull",
         "/* storage of the dense layers' weight matrices (float: they are all float32) */",
         f"#define DENSE_WEIGHT_T {'float' if _dense_weight_dtype(core) is np.float32 else 'double'}",
+        f"#define DENSE_WEIGHT_FLOAT {int(_dense_weight_dtype(core) is np.float32)}",
         "/* feature codes: index in predictor_core.FEATURE_VOCABULARY */",
         *(f"#define FEAT_{name.upper()} {i}" for i, name in enumerate(vocab)),
         f"#define D_CLIP_M {float(predictor_core.D_CLIP_M)!r}",
@@ -129,8 +132,9 @@ def dims_header(core: predictor_core.LstmPredictor, n_weight_bytes: int) -> str:
 
 
 def _padded(data: bytes) -> bytes:
-    """Each array starts at a multiple of 8 bytes (the C reads the doubles aligned)."""
-    return data + b"\0" * (-len(data) % 8)
+    """Each array starts at a multiple of ALIGN bytes of the blob, which the C reads into a
+    buffer aligned so: no vector load of the LSTM product straddles two cache lines."""
+    return data + b"\0" * (-len(data) % ALIGN)
 
 
 def generate(python_fmu: Path, stage: Path) -> None:
