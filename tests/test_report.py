@@ -132,7 +132,26 @@ def test_results_json_is_strict_json_with_provenance(tmp_path, info, results):
     assert doc["summary"]["by_system"]["mpc"]["ERROR"] == 1
     assert set(doc["provenance"]) >= {"versions", "fmus", "systems", "seed"}
     assert doc["provenance"]["versions"]["fmpy"]
+    assert doc["provenance"]["master_loop"] in ("c", "python")
     assert doc["results"][3]["metrics"]["min_ttc_s"] == "inf"
+
+
+def test_compare_reads_folders_and_names_what_it_cannot_read(tmp_path, info, results, capsys):
+    from mil.report import compare
+
+    for name, rows in (("a", results), ("b", results[:3])):
+        writer = ReportWriter(tmp_path / name, info)
+        for r in rows:
+            writer.add(r)
+        writer.finish()
+    assert compare.main([str(tmp_path / "a"), str(tmp_path / "a" / "results.json")]) == 0
+    assert compare.main([str(tmp_path / "a"), str(tmp_path / "b")]) == 1
+    assert "cutin_b@mpc: only in" in capsys.readouterr().out
+    (tmp_path / "bad.json").write_text('{"schema": 1}')
+    for bad in ("missing", "bad.json"):
+        assert compare.main([str(tmp_path / bad), str(tmp_path / "a")]) == 2
+        err = capsys.readouterr().err
+        assert str(tmp_path / bad) in err and "Traceback" not in err
 
 
 def test_partial_report_says_so(tmp_path, info, results):

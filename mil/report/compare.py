@@ -1,10 +1,11 @@
 """Compare the verdicts and metrics of two runs' ``results.json`` (timing fields aside).
 
-    python -m mil.report.compare OLD/results.json NEW/results.json [--tolerance 1e-9]
+    python -m mil.report.compare OLD NEW [--tolerance 1e-9]
 
-Exit 0 when every (scenario, system) run has the same status, the same verdicts and the same
-metric values (within ``--tolerance``, relative), 1 otherwise; differences are printed.
-Used to check that a refactoring changed no result.
+OLD and NEW: a run's report folder or its ``results.json``. Exit 0 when every (scenario,
+system) run has the same status, the same verdicts and the same metric values (within
+``--tolerance``, relative), 1 otherwise (differences are printed), 2 when a file cannot be
+read. Used to check that a refactoring changed no result.
 """
 from __future__ import annotations
 
@@ -14,10 +15,20 @@ import math
 import sys
 from pathlib import Path
 
+from mil.errors import EXIT_BAD_INPUT, InputError
+
 
 def _runs(path: Path) -> dict[tuple[str, str], dict]:
-    doc = json.loads(path.read_text(encoding="utf-8"))
-    return {(r["scenario"], r["system"]): r for r in doc["results"]}
+    """(scenario, system) -> result of a results.json (or of the one in a report folder)."""
+    file = path / "results.json" if path.is_dir() else path
+    try:
+        doc = json.loads(file.read_text(encoding="utf-8"))
+        return {(r["scenario"], r["system"]): r for r in doc["results"]}
+    except OSError as exc:
+        raise InputError(f"cannot read it: {exc.strerror or exc}", file=str(file)) from None
+    except (ValueError, KeyError, TypeError) as exc:
+        raise InputError(f"not a mil results.json ({type(exc).__name__}: {exc})",
+                         file=str(file)) from None
 
 
 def _same(a: object, b: object, tol: float) -> bool:
@@ -59,12 +70,16 @@ def differences(old: Path, new: Path, tolerance: float = 1e-9) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     """``python -m mil.report.compare OLD NEW``: print the differences; exit 0 when there are none."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("old", type=Path, help="results.json of the reference run")
-    parser.add_argument("new", type=Path, help="results.json of the run to check")
+    parser.add_argument("old", type=Path, help="the reference run: report folder or results.json")
+    parser.add_argument("new", type=Path, help="the run to check: report folder or results.json")
     parser.add_argument("--tolerance", type=float, default=1e-9,
                         help="relative tolerance on numbers (default: %(default)s)")
     args = parser.parse_args(argv)
-    diffs = differences(args.old, args.new, args.tolerance)
+    try:
+        diffs = differences(args.old, args.new, args.tolerance)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     for line in diffs:
         print(line)
     n = len(_runs(args.new))
