@@ -68,6 +68,23 @@ def systems_available() -> list[str]:
     return list(SHIPPED_SYSTEMS)
 
 
+def nan_predictor_fmu(folder: Path) -> Path:
+    """A Python predictor FMU whose finite weights overflow float32 in the LSTM gates
+    (inf - inf = NaN predictions from the first step on)."""
+    from fmus.build import build_all_results
+    from fmus.predictor.predictor_core import write_random_resources
+
+    res = write_random_resources(folder / "res", seed=3)
+    w = dict(np.load(res / "weights.npz"))
+    w["fc_in.bias"] = np.full_like(w["fc_in.bias"], 10.0)
+    huge = np.full_like(w["lstm0.weight_ih"], 3e38)
+    huge[:, 1::2] = -3e38
+    w["lstm0.weight_ih"] = huge
+    np.savez(res / "weights.npz", **w)
+    (bad,) = build_all_results(folder / "fmus", names=["predictor"], predictor_resources=res)
+    return bad.path
+
+
 def make_cutin(folder: Path, name: str, *, gap_at_lc_m: float = 15.0, v_sv_mps: float = 28.0,
                v_pv_mps: float = 25.0, t_lc_s: float = 3.0, duration_s: float = 10.0,
                leader: bool = True, criteria: dict | None = None,

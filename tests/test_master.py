@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from mil_run_support import built_fmus, make_cutin, systems_available
+from mil_run_support import built_fmus, make_cutin, nan_predictor_fmu, systems_available
 
 from mil.errors import ValidationError
 from mil.scenario import load_scenario
@@ -112,18 +112,8 @@ def test_absent_leader_uses_the_declared_default(tmp_path):
                             "ignore:invalid value encountered:RuntimeWarning")
 def test_nan_output_ends_the_run_as_an_error(tmp_path, cutin):
     """Finite weights that overflow float32 in the LSTM gates: inf - inf = NaN predictions."""
-    from fmus.build import build_all_results
-    from fmus.predictor.predictor_core import write_random_resources
-
-    res = write_random_resources(tmp_path / "res", seed=3)
-    w = dict(np.load(res / "weights.npz"))
-    w["fc_in.bias"] = np.full_like(w["fc_in.bias"], 10.0)
-    huge = np.full_like(w["lstm0.weight_ih"], 3e38)
-    huge[:, 1::2] = -3e38
-    w["lstm0.weight_ih"] = huge
-    np.savez(res / "weights.npz", **w)
-    (bad,) = build_all_results(tmp_path / "fmus", names=["predictor"], predictor_resources=res)
-    fmus = {**built_fmus(), "predictor": bad.path}
+    bad = nan_predictor_fmu(tmp_path)
+    fmus = {**built_fmus(), "predictor": bad}
     result = CoSimulation(load_system("lstm"), fmus).run(cutin)
     assert result.status == "error"
     assert result.message.startswith("NaN output predictor.a_pred_next")

@@ -6,9 +6,8 @@ from __future__ import annotations
 import dataclasses
 import shutil
 
-import numpy as np
 import pytest
-from mil_run_support import built_fmus, make_cutin, systems_available
+from mil_run_support import built_fmus, make_cutin, nan_predictor_fmu, systems_available
 
 from mil.scenario import load_scenario
 from mil.sim import master, stepper
@@ -81,18 +80,8 @@ def test_an_fmu_error_in_dostep_reads_the_same(tmp_path, native_fmus, monkeypatc
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning",
                             "ignore:invalid value encountered:RuntimeWarning")
 def test_a_nan_output_reads_the_same(tmp_path, cutin, monkeypatch):
-    from fmus.build import build_all_results
-    from fmus.predictor.predictor_core import write_random_resources
-
-    res = write_random_resources(tmp_path / "res", seed=3)
-    w = dict(np.load(res / "weights.npz"))
-    w["fc_in.bias"] = np.full_like(w["fc_in.bias"], 10.0)
-    huge = np.full_like(w["lstm0.weight_ih"], 3e38)
-    huge[:, 1::2] = -3e38
-    w["lstm0.weight_ih"] = huge
-    np.savez(res / "weights.npz", **w)
-    (bad,) = build_all_results(tmp_path / "fmus", names=["predictor"], predictor_resources=res)
-    binding = CoSimulation(load_system("lstm"), {**built_fmus(), "predictor": bad.path}).bind(cutin)
+    bad = nan_predictor_fmu(tmp_path)
+    binding = CoSimulation(load_system("lstm"), {**built_fmus(), "predictor": bad}).bind(cutin)
     py, c = _both_loops(binding, monkeypatch)
     assert py.message.startswith("NaN output predictor.a_pred_next") and py.steps == 1
     _assert_same(py, c)
