@@ -26,6 +26,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+# one BLAS thread, as in mil run's workers (before numpy loads): OpenBLAS's thread pool
+# makes the Python controller's small products (the condensed QP's set-up) several times
+# slower, and part 1 runs in this process
+import mil.sim.worker_env  # noqa: E402,F401,I001
+
 
 def build_fmus(out: Path) -> tuple[dict[str, Path], str]:
     from fmus.build import DEFAULT_PREDICTOR_RESOURCES, PREDICTOR_RESOURCE_FILES, build_all
