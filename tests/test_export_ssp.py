@@ -134,3 +134,21 @@ def test_fmus_option_names_a_missing_or_empty_folder(tmp_path, capsys, command):
     (tmp_path / "empty").mkdir()
     assert main([command, *args, "--fmus", str(tmp_path / "empty")]) == EXIT_BAD_INPUT
     assert "no .fmu files in this folder" in capsys.readouterr().err
+
+
+def test_a_system_with_the_driver_exports_native_fmus_only(tmp_path):
+    """mpc_cchd: the driver FMU has its native build too, so the archive needs no Python."""
+    out = tmp_path / "mpc_cchd.ssp"
+    assert main(["export-ssp", str(SCENARIO), "--system", "mpc_cchd", "--out", str(out),
+                 "--fmu-dir", str(tmp_path / "native")]) == 0
+    with zipfile.ZipFile(out) as zf:
+        fmus = [n for n in zf.namelist() if n.startswith("resources/") and n.endswith(".fmu")]
+        assert "resources/driver.fmu" in fmus
+        for name in fmus:
+            zf.extract(name, tmp_path)
+    for name in fmus:
+        md = fmpy.read_model_description(str(tmp_path / name))
+        assert md.coSimulation.needsExecutionTool is False, name
+        assert "pythonfmu" not in (md.generationTool or "").lower(), name
+    rows = _run_ssp_in_libcosim(out, 100)
+    assert rows[-1, 0] > rows[0, 0] + 50.0  # 4 s driven

@@ -29,11 +29,11 @@ def _verdicts(out: Path) -> dict:
             for r in data["results"]}
 
 
-def test_build_native_writes_three_fmus_and_reuses_them(native_dir, capsys):
+def test_build_native_writes_four_fmus_and_reuses_them(native_dir, capsys):
     assert sorted(p.name for p in native_dir.glob("*.fmu")) == \
-        ["controller.fmu", "plant.fmu", "predictor.fmu"]
+        ["controller.fmu", "driver.fmu", "plant.fmu", "predictor.fmu"]
     assert main(["build", "--native", "--out", str(native_dir)]) == 0
-    assert capsys.readouterr().out.count("reused") == 3
+    assert capsys.readouterr().out.count("reused") == 4
 
 
 def test_two_forced_native_builds_give_byte_identical_fmus(tmp_path, native_dir):
@@ -51,7 +51,7 @@ def test_build_native_without_a_compiler_is_bad_input(tmp_path, monkeypatch, cap
 
 @pytest.mark.skipif(not SHIPPED_SCENARIOS or not predictor_available(),
                     reason="no shipped scenarios or predictor weights")
-@pytest.mark.parametrize("system", ["mpc", "lstm_mpc"])
+@pytest.mark.parametrize("system", ["mpc", "lstm_mpc", "mpc_cchd", "mpc_idm"])
 def test_run_native_gives_the_python_verdicts(tmp_path, native_dir, system):
     scenarios = [str(p) for p in SHIPPED_SCENARIOS[:4]]
     python_fmus = next(iter(built_fmus().values())).parent

@@ -34,7 +34,7 @@ from fmus.build import ZIP_DATE_TIME, ZIP_FILE_MODE, file_sha256
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_NATIVE_OUT_DIR = HERE.parent.parent / "build" / "fmus-native"
-NATIVE_NAMES = ("plant", "predictor", "controller")
+NATIVE_NAMES = ("plant", "predictor", "controller", "driver")
 COMMON_SOURCES = ("mil_fmi2.c", "mil_fmi2.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 #: -fvisibility=hidden: only the fmi2* functions are exported (two builds in one process
@@ -64,6 +64,7 @@ RANGES: dict[str, dict[str, tuple[float | None, float | None]]] = {
                   "v_pv_mps": (_speed_tolerance_mps(), None)},
     "controller": {"v_mps": (_speed_tolerance_mps(), None), "a_min_mps2": (None, 0.0), "a_max_mps2": (0.0, None),
                    "solver_status": (0, 2)},
+    "driver": {"model": (1, 2)},
 }
 SETTABLE_CAUSALITY = {("parameter", "fixed"): "p", ("parameter", "tunable"): "t",
                       ("input", None): "u"}

@@ -1,6 +1,6 @@
 """`mil build [--native] [--out DIR] [--force] [--fmu FOLDER ...]`: build the plant,
-predictor and controller FMUs (Python ones with pythonfmu, or native C ones with --native),
-and your own (docs/extending.md)."""
+predictor, controller and driver FMUs (Python ones with pythonfmu, or native C ones with
+--native), and your own (docs/extending.md)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -8,8 +8,8 @@ from pathlib import Path
 from fmus.build import build_all_results
 from mil.errors import InputError, printable
 
-HELP = ("build the plant, predictor and controller FMUs (and your own, --fmu), cached by "
-        "content hash; prints each file's SHA-256")
+HELP = ("build the plant, predictor, controller and driver FMUs (and your own, --fmu), "
+        "cached by content hash; prints each file's SHA-256")
 
 
 def add_arguments(parser) -> None:

@@ -271,7 +271,7 @@ def build_fmus(out_dir: str | Path | None, names: set[str],
         except NativeBuildError as exc:
             raise InputError(f"building the native FMUs failed: {exc}",
                              field="--native") from None
-        # FMUs without a native build (the driver) run as their Python FMU
+        # an FMU without a native build (one of a user's own) runs as its Python FMU
         others = [n for n in known if n not in NATIVE_NAMES]
         if others:
             folder = (out or DEFAULT_NATIVE_OUT_DIR) / ".python"

@@ -27,11 +27,20 @@ def _predictor_inputs(k):
             "x_pv_m": 15.0 + 27.0 * t, "v_pv_mps": 27.0, "d_m": 15.0 - 3.0 * t - 4.35}
 
 
+def _driver_inputs(k):
+    """The CCHD perceives the PV's drift at 0.12 s: its plan ramps up over t + 1.0 s."""
+    t = k * DT
+    return {"gap_m": 20.0 - 2.0 * t, "v_rel_mps": -3.0, "v_mps": 28.0 - 0.1 * k,
+            "pv_v_mps": 24.0, "pv_intrusion_m": -1.5 + 4.0 * t, "has_target": k > 3}
+
+
 CASES = {
     "plant": (_plant_inputs, ("x_m", "v_mps", "a_mps2", "gap_m", "ttc_s", "collision"), {}),
     "controller": (_controller_inputs, ("a_cmd_mps2", "solver_status", "fallback"),
                    {"use_ref": True}),
     "predictor": (_predictor_inputs, ("a_pred_next", "a_pred_10", "a_pred_30"), {}),
+    "driver": (_driver_inputs, ("a_cmd_mps2", "risk_perceived", "a_plan_10", "a_plan_30"),
+               {}),
 }
 
 

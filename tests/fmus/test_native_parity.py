@@ -170,3 +170,46 @@ def test_native_controller_same_commands_on_jumpy_inputs(native_fmu_paths):
     finally:
         fmu.close()
     assert worst <= PARITY_MPS2
+
+
+def _driver_inputs(n, seed):
+    """A cut-in seen by the driver: the PV drifts in from 1.5 m outside the lane, speeds
+    that cross (closing, then opening), a gap that closes to contact, a target that comes
+    and goes."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) * DT
+    v = np.clip(28.0 - 1.5 * t + np.cumsum(rng.normal(0, 0.05, n)), 0.0, None)
+    v[t > 1.0] = np.clip(30.0 - 1.2 * t[t > 1.0], 0.0, None)  # closing in again, to a stop
+    return {"gap_m": np.clip(25.0 - 4.0 * t + rng.normal(0, 0.2, n), -1.0, None),
+            "v_rel_mps": rng.normal(-2.0, 1.5, n), "v_mps": v,
+            "pv_v_mps": np.where(t < 1.0, 24.0 + 0.8 * t, 22.0),
+            "pv_intrusion_m": np.clip(-1.5 + 0.9 * t, -1.5, 2.0) + rng.normal(0, 0.02, n),
+            "has_target": (t > 0.8) & ~((t > 3.0) & (t < 3.5))}
+
+
+@pytest.mark.parametrize("model", [1, 2])
+@pytest.mark.parametrize("dt", [0.04, 0.013])
+def test_native_driver_equals_core(native_fmu_paths, model, dt):
+    """Both models (1: CCHD, 2: IDM), as the Python FMU's adapter steps them: bit for bit."""
+    from fmus.driver.driver_adapter import OUTPUT_START, DriverAdapter
+
+    n = int(round(6.0 / dt))
+    inputs = _driver_inputs(n, seed=model)
+    core = DriverAdapter(model, 27.0)
+    fmu = FmuRunner(native_fmu_paths["driver"], "driver").initialize(model=model,
+                                                                     v_desired_mps=27.0)
+    names = list(OUTPUT_START)
+    braked = False
+    try:
+        for k in range(n):
+            values = {name: inputs[name][k] for name in inputs}
+            fmu.set(**values)
+            fmu.step(dt)
+            expected = core.step({**values, "has_target": bool(values["has_target"])}, dt)
+            got = fmu.get(*names)
+            for name in names:
+                assert float(got[name]) == float(expected[name]), (k, name)
+            braked |= expected["a_cmd_mps2"] < -5.0
+    finally:
+        fmu.close()
+    assert braked  # the case reaches hard braking (CCHD's full deceleration, IDM's gap term)
