@@ -185,6 +185,17 @@ def variables_header(root: ET.Element, guid: str) -> str:
              f'#define MODEL_IDENTIFIER "{ident}"', f'#define MODEL_GUID "{{{guid}}}"',
              f"#define NV {len(rows)}"]
     lines += [f"#define VR_{name} {vr}" for vr, name, *_ in rows]
+    # numbered families (a_ref_1..30, a_pred_1..30, a_plan_1..30): VR_<family>_ALL lists
+    # their value references in order, for a model's array of them
+    families: dict[str, dict[int, str]] = {}
+    for _vr, name, *_ in rows:
+        stem, _, k = name.rpartition("_")
+        if stem and k.isdigit():
+            families.setdefault(stem, {})[int(k)] = name
+    for stem, members in families.items():
+        if len(members) > 1 and sorted(members) == list(range(1, len(members) + 1)):
+            lines.append(f"#define VR_{stem}_ALL "
+                         + ", ".join(f"VR_{members[k]}" for k in sorted(members)))
     lines.append("static const char *const VAR_NAME[NV] = {"
                  + ", ".join(f'"{r[1]}"' for r in rows) + "};")
     lines.append("static const char VAR_KIND[NV] = {" + ", ".join(f"'{r[2]}'" for r in rows)

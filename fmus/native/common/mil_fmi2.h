@@ -11,6 +11,12 @@
 #include "model_vars.h" /* generated: NV, VR_*, VAR_* tables, MODEL_GUID */
 #include "model.h"      /* hand-written: ModelState, ModelConst */
 
+/* An array of a numbered family's value references (VR_<family>_ALL, model_vars.h) of
+ * exactly n members: a compile error otherwise (C99 has no _Static_assert). */
+#define MIL_VR_FAMILY(array, family, n)                                                     \
+    typedef char array##_has_##n[sizeof((int[]){family}) / sizeof(int) == (n) ? 1 : -1]; \
+    static const int array[n] = {family}
+
 enum { PHASE_INSTANTIATED, PHASE_INIT, PHASE_STEP, PHASE_TERMINATED, PHASE_ERROR };
 enum { KIND_REAL = 'r', KIND_INTEGER = 'i', KIND_BOOLEAN = 'b' };
 enum { CAUS_FIXED = 'p', CAUS_TUNABLE = 't', CAUS_INPUT = 'u', CAUS_OUTPUT = 'y' };

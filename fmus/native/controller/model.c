@@ -18,13 +18,7 @@
 #define N_REF 30            /* reference inputs a_ref_1..30 at k * 0.1 s */
 #define REF_STEP_S 0.1
 
-static const int REF_VR[N_REF] = {
-#define X(k) VR_a_ref_##k
-    X(1), X(2), X(3), X(4), X(5), X(6), X(7), X(8), X(9), X(10),
-    X(11), X(12), X(13), X(14), X(15), X(16), X(17), X(18), X(19), X(20),
-    X(21), X(22), X(23), X(24), X(25), X(26), X(27), X(28), X(29), X(30)
-#undef X
-};
+MIL_VR_FAMILY(REF_VR, VR_a_ref_ALL, N_REF);
 
 static Params params_of(Instance *inst) {
     Params p = {V(ts_s), V(tau_s), V(time_gap_s), V(standstill_m), V(safe_time_gap_s),

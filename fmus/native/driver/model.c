@@ -34,13 +34,7 @@
  * correctly rounded); GCC folds a constant exponent 2.0 into x * x: volatile keeps the call */
 static volatile double IDM_DELTA_V = IDM_DELTA, SQUARE = 2.0;
 
-static const int PLAN_VR[N_PLAN] = {
-#define X(k) VR_a_plan_##k
-    X(1), X(2), X(3), X(4), X(5), X(6), X(7), X(8), X(9), X(10),
-    X(11), X(12), X(13), X(14), X(15), X(16), X(17), X(18), X(19), X(20),
-    X(21), X(22), X(23), X(24), X(25), X(26), X(27), X(28), X(29), X(30)
-#undef X
-};
+MIL_VR_FAMILY(PLAN_VR, VR_a_plan_ALL, N_PLAN);
 
 fmi2Status model_instantiate(Instance *inst) {
     (void)inst;

@@ -15,13 +15,7 @@
 #define D_FLOOR_M 0.1   /* keeps 1/ttc finite at contact */
 #define TINY_STEP_S 1e-6 /* a step this short (a master's rounding) is accepted, no frame */
 
-static const int OUTPUT_VR[N_PRED] = {
-#define X(k) VR_a_pred_##k
-    X(1), X(2), X(3), X(4), X(5), X(6), X(7), X(8), X(9), X(10),
-    X(11), X(12), X(13), X(14), X(15), X(16), X(17), X(18), X(19), X(20),
-    X(21), X(22), X(23), X(24), X(25), X(26), X(27), X(28), X(29), X(30)
-#undef X
-};
+MIL_VR_FAMILY(OUTPUT_VR, VR_a_pred_ALL, N_PRED);
 
 fmi2Status model_instantiate(Instance *inst) {
     char path[4096];
