@@ -26,7 +26,8 @@ def compile_host(folder: Path) -> Path:
 def run_in_c_host(host: Path, fmu: Path, tmp_path: Path, steps: int, args: list[str], *,
                   env: dict[str, str], step_size: float = 0.04, timeout: float = 60):
     """Run ``fmu`` for ``steps`` steps in the host with environment ``env``; ``args`` are
-    ``init:var=value``, ``in:var=value`` and ``out:var`` by variable name. Returns the
+    ``init:var=value`` (``initi:`` for an Integer), ``in:var=value`` (``inb:`` for a
+    Boolean) and ``out:var`` by variable name. Returns the
     finished process and its output rows (one per step, the ``out`` variables)."""
     unzip = tmp_path / fmu.stem
     with zipfile.ZipFile(fmu) as zf:

@@ -219,6 +219,30 @@ def test_native_controller_in_a_clean_c_host(host, native_fmu_paths, tmp_path):
     np.testing.assert_array_equal(rows[:, 0], expected)  # deterministic: bit for bit
 
 
+def test_native_driver_in_a_clean_c_host(host, native_fmu_paths, tmp_path):
+    """The IDM (model 2) closing in on a slower vehicle: the C host's rows are the
+    in-process rows bit for bit."""
+    inputs = {"gap_m": 15.0, "v_rel_mps": -3.0, "v_mps": 30.0, "pv_v_mps": 27.0,
+              "pv_intrusion_m": 0.0}
+    outputs = ["a_cmd_mps2", "a_plan_10", "a_plan_30"]
+    proc, rows = run_in_c_host(host, native_fmu_paths["driver"], tmp_path, 10,
+                               ["initi:model=2", *(f"in:{k}={v}" for k, v in inputs.items()),
+                                "inb:has_target=1", *(f"out:{n}" for n in outputs)])
+    assert proc.returncode == 0, proc.stderr
+    in_process = FmuRunner(native_fmu_paths["driver"], "drv").initialize(model=2)
+    try:
+        expected = []
+        for _ in range(10):
+            in_process.set(**inputs, has_target=True)
+            in_process.step(0.04)
+            got = in_process.get(*outputs)
+            expected.append([got[n] for n in outputs])
+    finally:
+        in_process.close()
+    np.testing.assert_array_equal(rows, expected)
+    assert rows[0, 0] < -1.0  # the IDM brakes: 15 m at 30 m/s is well inside its gap
+
+
 def test_two_native_controllers_do_not_disturb_each_other(native_fmu_paths):
     """Each instance keeps its own QP data and warm start: interleaved instances in
     different modes and settings give what each gives alone."""

@@ -3,9 +3,11 @@
  *
  *   LD_PRELOAD=<libpython3.x.so> PYTHONPATH=<site-packages with numpy, casadi> \
  *     ./fmu_host UNZIPPED_FMU_DIR MODEL_IDENTIFIER GUID STEPS STEP_SIZE \
- *                [init:VR=VALUE ...] [in:VR=VALUE ...] [inb:VR=0|1 ...] [out:VR ...]
+ *                [init:VR=VALUE ...] [initi:VR=INT ...] [in:VR=VALUE ...] [inb:VR=0|1 ...]
+ *                [out:VR ...]
  *
- * init: Reals set in initialization mode; in: Reals and inb: Booleans set before every
+ * init: Reals and initi: Integers set in initialization mode; in: Reals and inb: Booleans
+ * set before every
  * step; out: Reals printed after every step (one line per step, space separated, %.17g).
  */
 #include <dlfcn.h>
@@ -43,7 +45,7 @@ int main(int argc, char **argv) {
     if (!lib) { fprintf(stderr, "dlopen: %s\n", dlerror()); return 2; }
     LOAD(fmi2Instantiate) LOAD(fmi2SetupExperiment) LOAD(fmi2EnterInitializationMode)
     LOAD(fmi2ExitInitializationMode) LOAD(fmi2SetReal) LOAD(fmi2GetReal) LOAD(fmi2DoStep)
-    LOAD(fmi2SetBoolean)
+    LOAD(fmi2SetBoolean) LOAD(fmi2SetInteger)
     LOAD(fmi2Terminate) LOAD(fmi2FreeInstance)
 
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
@@ -58,8 +60,11 @@ int main(int argc, char **argv) {
         for (int i = 6; i < argc; i++) {
             fmi2ValueReference vr;
             double value;
+            int integer;
             if (pass == 0 && sscanf(argv[i], "init:%u=%lf", &vr, &value) == 2) {
                 if (fmi2SetReal(c, &vr, 1, &value) > fmi2Warning) return 3;
+            } else if (pass == 0 && sscanf(argv[i], "initi:%u=%d", &vr, &integer) == 2) {
+                if (fmi2SetInteger(c, &vr, 1, &integer) > fmi2Warning) return 3;
             } else if (pass == 0 && sscanf(argv[i], "out:%u", &vr) == 1 && n_out < 64) {
                 out_vr[n_out++] = vr;
             }
