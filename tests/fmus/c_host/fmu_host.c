@@ -7,8 +7,8 @@
  *                [out:VR ...]
  *
  * init: Reals and initi: Integers set in initialization mode; in: Reals and inb: Booleans
- * set before every
- * step; out: Reals printed after every step (one line per step, space separated, %.17g).
+ * set before every step; out: Reals printed after every step (one line per step, space
+ * separated, %.17g).
  */
 #include <dlfcn.h>
 #include <stdarg.h>
