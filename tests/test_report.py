@@ -133,6 +133,8 @@ def test_results_json_is_strict_json_with_provenance(tmp_path, info, results):
     assert set(doc["provenance"]) >= {"versions", "fmus", "systems", "seed"}
     assert doc["provenance"]["versions"]["fmpy"]
     assert doc["provenance"]["master_loop"] in ("c", "python")
+    page = (tmp_path / "index.html").read_text()
+    assert f"master stepping loop: {doc['provenance']['master_loop']}" in page
     assert doc["results"][3]["metrics"]["min_ttc_s"] == "inf"
 
 

@@ -255,7 +255,8 @@ def _provenance_html(info: RunInfo) -> str:
     fmus = "".join(f"<tr><td>{_esc(k)}</td><td><code>{_esc(v.get('sha256', ''))}</code></td>"
                    f"<td>{_esc(v.get('path', ''))}</td></tr>" for k, v in info.fmus.items())
     return ("<section id=\"provenance\"><h2>Provenance</h2>"
-            f"<p>Command: <code>{_esc(' '.join(info.command))}</code> · seed {info.seed}</p>"
+            f"<p>Command: <code>{_esc(' '.join(info.command))}</code> · seed {info.seed}"
+            f" · master stepping loop: {_esc(p['master_loop'])}</p>"
             f"<table><tr><th>package</th><th>version</th></tr>{rows}</table>"
             f"<table><tr><th>FMU</th><th>sha256</th><th>path</th></tr>{fmus}</table></section>")
 
