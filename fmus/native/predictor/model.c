@@ -92,7 +92,7 @@ fmi2Status model_update_outputs(Instance *inst) {
 }
 
 /* y[r] = sum_j w_t[j][r] x[j] in float32, the sum in the order j = 0, 1, ... (as before
- * blocking: the same result bit for bit). Blocks of MV_BLOCK outputs are accumulated in
+ * blocking: the same result bit for bit). Blocks of outputs are accumulated in
  * registers over every input, so y is not reloaded per input (perf: 56 % of the step was
  * this loop's loads and stores of y). Compiled for AVX2 and plain x86-64, chosen at load
  * time where the compiler can (no -march: the binary runs on any x86-64). */
@@ -102,22 +102,24 @@ fmi2Status model_update_outputs(Instance *inst) {
 #define MIL_CLONES
 #endif
 /* out-of-place y[r] = sum_j w_t[j][r] x[j] for rows r0.. in blocks of `width`, each block's
- * sums kept in registers over every input j, summed in the order j = 0, 1, ... */
-#define MATVEC_BLOCK(type, width)                                                             \
+ * sums kept in registers over every input j, summed in the order j = 0, 1, ...; a weight
+ * is widened to the accumulator's type exactly (float to double in the dense layers) */
+#define SUM_BLOCK(acc_t, weight_t, width)                                                     \
     for (; r0 + (width) <= n_out; r0 += (width)) {                                            \
-        type acc[width] = {0};                                                                \
+        acc_t acc[width] = {0};                                                               \
         for (int j = 0; j < n_in; j++) {                                                      \
-            const type xj = x[j], *col = w_t + (size_t)j * n_out + r0;                        \
-            for (int r = 0; r < (width); r++) acc[r] += col[r] * xj;                          \
+            const acc_t xj = x[j];                                                            \
+            const weight_t *col = w_t + (size_t)j * n_out + r0;                               \
+            for (int r = 0; r < (width); r++) acc[r] += (acc_t)col[r] * xj;                   \
         }                                                                                     \
         memcpy(y + r0, acc, sizeof acc);                                                      \
     }
 MIL_CLONES
 static void matvec_from(const float *restrict w_t, const float *restrict x, int n_in,
                         int n_out, int r0, float *restrict y) {
-    MATVEC_BLOCK(float, 64) /* 8 AVX registers of accumulators */
-    MATVEC_BLOCK(float, 8)  /* the rest (any size: 4 * HIDDEN need not be a multiple of 64) */
-    MATVEC_BLOCK(float, 1)
+    SUM_BLOCK(float, float, 64) /* 8 AVX registers of accumulators */
+    SUM_BLOCK(float, float, 8)  /* the rest (4 * HIDDEN need not be a multiple of 64) */
+    SUM_BLOCK(float, float, 1)
 }
 
 #if defined(__GNUC__) && defined(__x86_64__)
@@ -156,18 +158,22 @@ static int matvec_avx512(const float *restrict w_t, const float *restrict x, int
                   _mm512_mul_ps, _mm512_set1_ps, _mm512_storeu_ps)
 }
 
+#if DENSE_WEIGHT_FLOAT
 /* float weights widened to double exactly, as in dense_from */
 static inline __attribute__((target("avx512f"), always_inline)) __m512d
 load_widened(const float *p) {
     return _mm512_cvtps_pd(_mm256_loadu_ps(p));
 }
+#endif
 
+#if DENSE_WEIGHT_FLOAT
 __attribute__((target("avx512f")))
 static int dense_avx512(const float *restrict w_t, const double *restrict x, int n_in,
                         int n_out, double *restrict y) {
     AVX512_BLOCKS(__m512d, _mm512_setzero_pd, 8, load_widened, _mm512_add_pd,
                   _mm512_mul_pd, _mm512_set1_pd, _mm512_storeu_pd)
 }
+#endif
 #undef WEIGHT_T
 #undef AVX512_BLOCKS
 #endif
@@ -183,25 +189,14 @@ static void matvec_t(const float *restrict w_t, const float *restrict x, int n_i
 
 /* y = act(W x + b) in float64 with W input-major (w_t[j][r]); a float weight is widened
  * to float64 exactly, so the product is the same as with double storage */
-#define DENSE_BLOCK(width)                                                                    \
-    for (; r0 + (width) <= n_out; r0 += (width)) {                                            \
-        double acc[width] = {0};                                                              \
-        for (int j = 0; j < n_in; j++) {                                                      \
-            const double xj = x[j];                                                           \
-            const DENSE_WEIGHT_T *col = w_t + (size_t)j * n_out + r0;                         \
-            for (int r = 0; r < (width); r++) acc[r] += (double)col[r] * xj;                  \
-        }                                                                                     \
-        memcpy(y + r0, acc, sizeof acc);                                                      \
-    }
 MIL_CLONES
 static void dense_from(const DENSE_WEIGHT_T *restrict w_t, const double *restrict x,
                        int n_in, int n_out, int r0, double *restrict y) {
-    DENSE_BLOCK(32) /* blocks of outputs summed in registers, as in matvec_from */
-    DENSE_BLOCK(4)
-    DENSE_BLOCK(1)
+    SUM_BLOCK(double, DENSE_WEIGHT_T, 32)
+    SUM_BLOCK(double, DENSE_WEIGHT_T, 4)
+    SUM_BLOCK(double, DENSE_WEIGHT_T, 1)
 }
-#undef MATVEC_BLOCK
-#undef DENSE_BLOCK
+#undef SUM_BLOCK
 
 static void dense_t(const DENSE_WEIGHT_T *restrict w_t, const double *restrict b,
                     const double *restrict x, int n_in, int n_out, int relu,
