@@ -23,8 +23,7 @@ typedef struct {
     size_t n;
     const unsigned *vr;
     const long long *slot; /* index of each value in the value vector */
-    double *real;          /* n values (Real ports) */
-    int *ints;             /* n values (Integer and Boolean ports) */
+    void *buf;             /* n values: double (Real), int (Integer, Boolean) */
 } Port;
 
 typedef struct {
@@ -64,14 +63,16 @@ static int set_inputs(Loop *L, int i) {
         if (!p->n) continue;
         int status;
         if (t == REAL) {
-            for (size_t j = 0; j < p->n; j++) p->real[j] = L->vec[p->slot[j]];
-            status = ((set_real_t)s->set[t])(s->component, p->vr, p->n, p->real);
+            double *real = p->buf;
+            for (size_t j = 0; j < p->n; j++) real[j] = L->vec[p->slot[j]];
+            status = ((set_real_t)s->set[t])(s->component, p->vr, p->n, real);
         } else {
+            int *ints = p->buf;
             for (size_t j = 0; j < p->n; j++) {
                 double v = L->vec[p->slot[j]];
-                p->ints[j] = t == INTEGER ? (int)rint(v) : v > 0.5;
+                ints[j] = t == INTEGER ? (int)rint(v) : v > 0.5;
             }
-            status = ((set_int_t)s->set[t])(s->component, p->vr, p->n, p->ints);
+            status = ((set_int_t)s->set[t])(s->component, p->vr, p->n, ints);
         }
         if (status > 1) return failed(L, i, CALL_SET + t, status);
     }
@@ -85,13 +86,15 @@ static int get_outputs(Loop *L, int i) {
         if (!p->n) continue;
         int status;
         if (t == REAL) {
-            status = ((get_real_t)s->get[t])(s->component, p->vr, p->n, p->real);
+            double *real = p->buf;
+            status = ((get_real_t)s->get[t])(s->component, p->vr, p->n, real);
             if (status <= 1)
-                for (size_t j = 0; j < p->n; j++) L->vec[p->slot[j]] = p->real[j];
+                for (size_t j = 0; j < p->n; j++) L->vec[p->slot[j]] = real[j];
         } else {
-            status = ((get_int_t)s->get[t])(s->component, p->vr, p->n, p->ints);
+            int *ints = p->buf;
+            status = ((get_int_t)s->get[t])(s->component, p->vr, p->n, ints);
             if (status <= 1)
-                for (size_t j = 0; j < p->n; j++) L->vec[p->slot[j]] = (double)p->ints[j];
+                for (size_t j = 0; j < p->n; j++) L->vec[p->slot[j]] = (double)ints[j];
         }
         if (status > 1) return failed(L, i, CALL_GET + t, status);
     }

@@ -32,7 +32,7 @@ _OK, _COLLISION, _FMI_ERROR, _NAN = range(4)
 
 class _CPort(ctypes.Structure):
     _fields_ = [("n", ctypes.c_size_t), ("vr", ctypes.c_void_p), ("slot", ctypes.c_void_p),
-                ("real", ctypes.c_void_p), ("ints", ctypes.c_void_p)]
+                ("buf", ctypes.c_void_p)]
 
 
 class _CSlave(ctypes.Structure):
@@ -137,7 +137,7 @@ class CLoop(LoopState):
     def __init__(self, lib: ctypes.CDLL, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self._lib = lib
-        self._keep: list = []  # every array the C structs point into
+        self._keep: list = []  # the slot arrays the C structs point into
         slaves = (_CSlave * len(self.order))()
         for i, inst in enumerate(self.order):
             self._fill_slave(slaves[i], inst)
@@ -164,11 +164,9 @@ class CLoop(LoopState):
 
     def _fill_port(self, c: _CPort, port, slots: np.ndarray) -> None:
         slots = np.ascontiguousarray(slots, dtype=np.int64)
-        self._keep.append(slots)
+        self._keep.append(slots)  # the ports themselves live in in_ports / out_ports
         c.n, c.vr, c.slot = port.n, ctypes.addressof(port.vr), slots.ctypes.data
-        buf = ctypes.addressof(port.buf)
-        c.real, c.ints = (buf, None) if port.buf._type_ is ctypes.c_double else (None, buf)
-        self._keep.append(port)
+        c.buf = ctypes.addressof(port.buf)
 
     def exchange(self, k: int) -> None:
         # the instances exist now (the master instantiates them after building the loop)
