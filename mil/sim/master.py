@@ -265,7 +265,7 @@ class _Binding:
         args = (order, slaves, in_ports, out_ports, out_names, vec, self.series, record,
                 contact_slot, self.h)
         loop = stepper.CLoop(lib, *args) if lib else PythonLoop(*args)
-        status, message, steps = self._run_loop(order, slaves, loop)
+        status, message, steps = self._run_loop(loop)
         log = [f"{inst}: [{FMI_STATUS[min(st, 5)]}] {m.strip()}"
                for inst in order for st, m in slaves[inst].messages if m.strip()]
         rows = steps + 1  # an error row may be partial; a collision ends the run early
@@ -277,10 +277,10 @@ class _Binding:
         return RunResult(sc.name, system.name, status, message, t_s, outputs, signals, log,
                          time.perf_counter() - t0, steps)
 
-    def _run_loop(self, order: list[str], slaves: dict[str, _Slave], loop: LoopState
-                  ) -> tuple[str, str, int]:
+    def _run_loop(self, loop: LoopState) -> tuple[str, str, int]:
         """Initialise, then step and exchange to the end or to a collision; (status, message,
         steps done). Every instance is released, also after an error."""
+        order, slaves = loop.order, loop.slaves
         n, k = self.n_steps, 0
         status, message = "ok", ""
         try:
