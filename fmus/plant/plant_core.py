@@ -133,6 +133,8 @@ class Plant:
         self.a_act_mps2 = float(a0_mps2)  # actuator (lag) state
         self.a_mps2 = float(a0_mps2)  # vehicle acceleration (actuator minus resistances)
         self.collided = False  # latched by step(): an in-lane vehicle ahead overlapped the SV
+        self._decay_of: tuple[float, float] | None = None  # (dt, tau) of _decay
+        self._decay = 1.0
 
     def get_state(self) -> dict[str, float]:
         """Everything :meth:`step` depends on besides its arguments."""
@@ -166,6 +168,12 @@ class Plant:
         sensed = self.sense(leader, pv)
         if sensed.overlap:
             self.collided = True
+        self.advance(a_cmd_mps2, dt_s)
+        return sensed
+
+    def advance(self, a_cmd_mps2: float, dt_s: float) -> None:
+        """:meth:`step` without the sensor and its contact latch (for a caller that has
+        just sensed the same vehicles)."""
         if not math.isfinite(a_cmd_mps2):
             raise ValueError(f"plant input a_cmd_mps2={a_cmd_mps2!r} is not finite")
         if not (math.isfinite(dt_s) and dt_s > 0):
@@ -173,7 +181,9 @@ class Plant:
         p = self.params
         u = min(max(a_cmd_mps2, p.a_min_mps2), p.a_max_mps2)  # actuator saturation
         tau = p.tau_s
-        decay = math.exp(-dt_s / tau)
+        if self._decay_of != (dt_s, tau):  # the same step and lag every time: exp once
+            self._decay_of, self._decay = (dt_s, tau), math.exp(-dt_s / tau)
+        decay = self._decay
         a0 = self.a_act_mps2 - u  # deviation of the actuator from the command
         a_res = self.resistance_mps2(self.v_mps)
         # exact solution of a' = (u - a)/tau, v' = a - a_res, x' = v over [0, dt]
@@ -196,7 +206,6 @@ class Plant:
         if self.v_mps == 0.0 and a_vehicle < 0.0:
             a_vehicle = 0.0  # standing still: the brakes hold, no backwards motion
         self.a_mps2 = a_vehicle
-        return sensed
 
     def _stop_time_s(self, u_net: float, a0: float, dt_s: float) -> float:
         """Time in [0, dt] at which v(t) = v + u_net t + a0 tau (1 - e^{-t/tau}) reaches 0."""
@@ -215,15 +224,22 @@ class Plant:
               pv: Vehicle | tuple | None = None) -> Sensed:
         """Sensor reading for the current state and the given vehicles (changes nothing)."""
         others = []
-        for label, o in (("leader", leader), ("pv", pv)):
-            if o is None:
-                continue
-            o = Vehicle(*o)
-            for name, value in zip(("x_m", "v_mps", "length_m"), o[:3], strict=True):
-                if not math.isfinite(value):
-                    raise ValueError(f"plant input {label}_{name}={value!r} is not finite")
-            if o.length_m <= 0:
-                raise ValueError(f"plant input {label}_length_m={o.length_m!r} must be > 0")
-            others.append(o)
+        if leader is not None:
+            others.append(_checked("leader", leader))
+        if pv is not None:
+            others.append(_checked("pv", pv))
         return sense(self.x_m, self.v_mps, self.params.length_m, others,
                      self.params.sensor_range_m)
+
+
+def _checked(label: str, o: Vehicle | tuple) -> Vehicle:
+    """``o`` as a Vehicle; a value that is not finite, or a length <= 0, raises naming it."""
+    if type(o) is not Vehicle:
+        o = Vehicle(*o)
+    if not (math.isfinite(o.x_m) and math.isfinite(o.v_mps) and math.isfinite(o.length_m)):
+        for name, value in zip(("x_m", "v_mps", "length_m"), o[:3], strict=True):
+            if not math.isfinite(value):
+                raise ValueError(f"plant input {label}_{name}={value!r} is not finite")
+    if o.length_m <= 0:
+        raise ValueError(f"plant input {label}_length_m={o.length_m!r} must be > 0")
+    return o

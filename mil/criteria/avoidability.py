@@ -131,17 +131,18 @@ def simulate_cchd_world(world, scene, step_s: float,
     in while it is still ahead of the CCHD)."""
     from mil.sim.traffic import COLUMNS
 
-    col = {n: i for i, n in enumerate(COLUMNS)}
+    ld_x, ld_v, ld_len, ld_in, pv_x, pv_v, pv_len, pv_in, threat, lead_a = (
+        COLUMNS.index(n) for n in ("leader_x_m", "leader_v_mps", "leader_length_m",
+                                   "leader_in_lane", "pv_x_m", "pv_v_mps", "pv_length_m",
+                                   "pv_in_lane", "threat_movement_m", "lead_accel_mps2"))
     plant = Plant(PlantParams(tau_s=REFERENCE_TAU_S, length_m=float(scene["sv_length_m"])),
                   float(scene["sv_x0_m"]), float(scene["sv_v0_mps"]), 0.0)
     driver = CchdDriver(params)
-    row, a_out, min_gap = world.rows[0], 0.0, math.inf
-    n = len(world.rows) - 1
+    row, a_out, min_gap = world.row, 0.0, math.inf
+    n = world.n_rows - 1
     for k in range(n + 1):
-        leader = Vehicle(row[col["leader_x_m"]], row[col["leader_v_mps"]],
-                         row[col["leader_length_m"]], row[col["leader_in_lane"]] > 0.5)
-        pv = Vehicle(row[col["pv_x_m"]], row[col["pv_v_mps"]], row[col["pv_length_m"]],
-                     row[col["pv_in_lane"]] > 0.5)
+        leader = Vehicle(row[ld_x], row[ld_v], row[ld_len], row[ld_in] > 0.5)
+        pv = Vehicle(row[pv_x], row[pv_v], row[pv_len], row[pv_in] > 0.5)
         sensed = plant.sense(leader, pv)
         if sensed.has_target:
             min_gap = min(min_gap, sensed.gap_m)
@@ -150,8 +151,8 @@ def simulate_cchd_world(world, scene, step_s: float,
                                driver.brake_at_s)
         if k == n or world.done:
             break
-        driver.observe(float(row[col["threat_movement_m"]]))
-        if row[col["lead_accel_mps2"]] <= -LEAD_DECEL_RISK_MPS2 or (
+        driver.observe(float(row[threat]))
+        if row[lead_a] <= -LEAD_DECEL_RISK_MPS2 or (
                 sensed.has_target and sensed.v_rel_mps < 0.0):
             driver.perceive()
         if sensed.has_target:
@@ -161,11 +162,11 @@ def simulate_cchd_world(world, scene, step_s: float,
             # is ahead; an empty slot keeps the last object's values, and braking towards
             # the old speed of a vehicle the CCHD has passed let that vehicle, replayed
             # without reacting, run into the CCHD from behind
-            closing = row[col["pv_x_m"]] > plant.x_m and plant.v_mps > row[col["pv_v_mps"]]
+            closing = row[pv_x] > plant.x_m and plant.v_mps > row[pv_v]
         command = driver.command(closing)
         driver.advance(step_s)
         row = world.step(plant.x_m, plant.v_mps, plant.a_mps2)
-        plant.step(a_out, step_s, leader, pv)
+        plant.advance(a_out, step_s)  # the step's sensing is ``sensed`` (no overlap)
         a_out = command
     return CchdOutcome(False, None, None, min_gap, driver.brake_at_s)
 

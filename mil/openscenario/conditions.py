@@ -34,8 +34,8 @@ def gaps(a, b) -> tuple[float, float, float, float]:
     sa, ta = a.centre()
     sb, tb = b.centre()
     ds, dt = sb - sa, tb - ta
-    free_s = max(abs(ds) - a.half_extent_s() - b.half_extent_s(), 0.0)
-    free_t = max(abs(dt) - a.half_extent_t() - b.half_extent_t(), 0.0)
+    free_s = max(abs(ds) - a.half_s - b.half_s, 0.0)
+    free_t = max(abs(dt) - a.half_t - b.half_t, 0.0)
     return ds, dt, free_s, free_t
 
 
@@ -78,28 +78,34 @@ def entity_value(c: m.EntityCond, run, e) -> float:
 class ConditionRun:
     """One condition's evaluation state: edge memory and delayed firings."""
 
-    __slots__ = ("c", "last", "pending", "history")
+    __slots__ = ("c", "last", "pending", "history", "_kind", "_state")
 
     def __init__(self, c: m.Condition):
         self.c = c
         self.last = False
         self.pending: list[float] = []
         self.history: list[tuple[float, bool]] = []
+        w = c.what  # what raw() measures, sorted out once
+        self._kind = "time" if isinstance(w, m.SimTimeCond) else \
+            "entity" if not isinstance(w, m.StateCond) else \
+            "state" if w.state.endswith("State") else "transition"
+        self._state = w.state[:-5] if self._kind == "state" else getattr(w, "state", "")
 
     @staticmethod
     def trigger(tr: m.Trigger | None) -> TriggerRun | None:
         return None if tr is None else TriggerRun(tr)
 
     def raw(self, run) -> bool:
-        w = self.c.what
-        if isinstance(w, m.SimTimeCond):
+        w, kind = self.c.what, self._kind
+        if kind == "time":
             return compare(run.t_s, w.rule, w.value)
-        if isinstance(w, m.StateCond):
+        if kind == "state":
+            return run.elements[w.ref].state == self._state
+        if kind == "transition":
             el = run.elements[w.ref]
-            st = w.state
-            if st.endswith("State"):
-                return el.state == st[:-5]
-            return el.transition == st and el.trans_frame == run.frame - 1
+            return el.transition == self._state and el.trans_frame == run.frame - 1
+        if len(w.entities) == 1:
+            return self._entity(w, run, run.ents[w.entities[0]])
         vals = [self._entity(w, run, run.ents[n]) for n in w.entities]
         return all(vals) if w.all_ else any(vals)
 
@@ -154,7 +160,9 @@ class TriggerRun:
     def value(self, run) -> bool:
         result = False
         for g in self.groups:
-            vals = [c.value(run) for c in g]
-            if vals and all(vals):
-                result = True
+            ok = bool(g)
+            for c in g:
+                if not c.value(run):
+                    ok = False
+            result = result or ok
         return result

@@ -36,8 +36,8 @@ class EntityState(NamedTuple):
 class Ent:
     """An entity's mutable state in road coordinates."""
 
-    __slots__ = ("name", "info", "is_ego", "s", "t", "v", "a", "h", "odo", "lon", "lat",
-                 "moved", "still_s", "lane_id")
+    __slots__ = ("name", "info", "is_ego", "s", "t", "v", "a", "_h", "odo", "lon", "lat",
+                 "moved", "still_s", "lane_id", "half_s", "half_t", "_centre_off")
 
     def __init__(self, name: str, info: m.EntityInfo, is_ego: bool):
         self.name, self.info, self.is_ego = name, info, is_ego
@@ -49,20 +49,34 @@ class Ent:
         # change or a trajectory moves it.
         self.lane_id = 0
 
+    @property
+    def h(self) -> float:
+        """Heading relative to the road."""
+        return self._h
+
+    @h.setter
+    def h(self, h: float) -> None:
+        # what the box turned by h gives, computed once per heading (it rarely changes),
+        # with the same operations as per use
+        self._h = h
+        i, c, s = self.info, math.cos(h), math.sin(h)
+        #: half the body's extent along / across the road
+        self.half_s = 0.5 * (abs(i.length_m * c) + abs(i.width_m * s))
+        self.half_t = 0.5 * (abs(i.length_m * s) + abs(i.width_m * c))
+        self._centre_off = (i.centre_ahead_m * c, i.centre_left_m * s,
+                            i.centre_ahead_m * s, i.centre_left_m * c)
+
     def half_extent_s(self) -> float:
         """Half the body's extent along the road (the box turned by the heading)."""
-        i = self.info
-        return 0.5 * (abs(i.length_m * math.cos(self.h)) + abs(i.width_m * math.sin(self.h)))
+        return self.half_s
 
     def half_extent_t(self) -> float:
-        i = self.info
-        return 0.5 * (abs(i.length_m * math.sin(self.h)) + abs(i.width_m * math.cos(self.h)))
+        return self.half_t
 
     def centre(self) -> tuple[float, float]:
         """Body centre in road coordinates (the heading relative to the road turns it)."""
-        i, c, s = self.info, math.cos(self.h), math.sin(self.h)
-        return (self.s + i.centre_ahead_m * c - i.centre_left_m * s,
-                self.t + i.centre_ahead_m * s + i.centre_left_m * c)
+        ac, ls, as_, lc = self._centre_off
+        return self.s + ac - ls, self.t + as_ + lc
 
 
 _POSITION_TAGS = {m.LanePos: "LanePosition", m.RelLanePos: "RelativeLanePosition",
@@ -105,6 +119,11 @@ class StoryboardRun:
                 self._init_action(self.ents[name], act)
         self.ego_lane = self.ego.lane_id
         self.ego_offset = self.ego.t - self.road.lane_centre_t(self.ego.s, self.ego_lane)
+        # a straight road of uniform lanes: the ego lane's centre and half width are the same
+        # everywhere and the curvature 0 (lane_frame's factor 1 - t k is exactly 1)
+        self._flat_lane = (self.road.lane_centre_t(0.0, self.ego_lane),
+                           0.5 * self.road.lane_width(0.0, self.ego_lane)) \
+            if self.road.uniform and self.road.straight else None
         self._ego_s, self._ego_odo = self.ego.s, 0.0
         self.ego_start = self.state_of(self.ego)
 
@@ -222,7 +241,7 @@ class StoryboardRun:
         if not d:
             return s
         k = self.road.curvature(s + 0.5 * d)
-        return s + d / (1.0 - self.ego.t * k)
+        return s + d / (1.0 - self.ego.t * k) if k else s + d
 
     def _predict_ego(self) -> None:
         """Between two steps the ego is extrapolated with its speed and acceleration, so
@@ -357,30 +376,31 @@ class StoryboardRun:
 
     def _move(self) -> None:
         dt, road = self.dt, self.road
+        straight = road.straight
         for ent in self.movers:
-            if ent.v == 0.0 and ent.lon is None and ent.lat is None:
+            lon, lat = ent.lon, ent.lat  # the runners' steps leave these alone
+            if ent.v == 0.0 and lon is None and lat is None:
                 ent.still_s += dt  # standing, nothing to do
                 continue
             ent.moved = False
             done = []
-            seen = set()
-            for dom in ("lon", "lat"):
-                cur = getattr(ent, dom)
-                if cur is None or id(cur[1]) in seen:
-                    continue
-                seen.add(id(cur[1]))
-                if cur[1].step(self, ent, dt):
-                    done.append(cur[0])
+            if lon is not None and lon[1].step(self, ent, dt):
+                done.append(lon[0])
+            # an action of both domains (a trajectory) steps once
+            if lat is not None and (lon is None or lat[1] is not lon[1]) \
+                    and lat[1].step(self, ent, dt):
+                done.append(lat[0])
             if not ent.moved:
                 # along the lane (a lane offset leaves the speed along the lane alone)
                 d = ent.v * dt
-                lat = ent.lat[1] if ent.lat is not None else None
-                if lat is not None and lat.slows:  # the lateral part of the travel
-                    ds = math.copysign(math.sqrt(max(d * d - lat.d_lat * lat.d_lat, 0.0)), d)
+                runner = lat[1] if lat is not None else None
+                if runner is not None and runner.slows:  # the lateral part of the travel
+                    ds = math.copysign(math.sqrt(max(d * d - runner.d_lat * runner.d_lat, 0.0)),
+                                       d)
                 else:
                     ds = d
-                k = road.curvature(ent.s)
-                if road.uniform or ent.lat is not None:
+                k = 0.0 if straight else road.curvature(ent.s)
+                if road.uniform or lat is not None:
                     ent.s += ds / (1.0 - ent.t * k) if k else ds
                 else:  # keep the offset from the lane centre where lane widths change
                     off = ent.t - road.lane_centre_t(ent.s, ent.lane_id)
@@ -424,6 +444,9 @@ class StoryboardRun:
         road, ego, ent = self.road, self.ego, self.ents[name]
         es, _ = ego.centre()
         cs, ct = ent.centre()
+        if self._flat_lane is not None:
+            centre_t, half = self._flat_lane
+            return cs - es, ct - centre_t, half
         mid = 0.5 * (es + cs)
         ds = (cs - es) * (1.0 - (road.lane_centre_t(mid, self.ego_lane)) * road.curvature(mid))
         half = 0.5 * road.lane_width(cs, self.ego_lane)

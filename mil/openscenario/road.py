@@ -89,6 +89,11 @@ class Road:
         self._last = geoms[0]
         self._samples: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self.straight = all(g.k0 == 0.0 and g.dk == 0.0 for g in geoms)
+        # one line: heading(s) is its hdg at every finite s (hdg + 0 u + 0 u^2 adds zeros,
+        # which leave any hdg but -0.0 as it is)
+        g0 = geoms[0]
+        self._hdg = g0.hdg if len(geoms) == 1 and self.straight and \
+            not (g0.hdg == 0.0 and math.copysign(1.0, g0.hdg) < 0.0) else None
         self._ls = [sec.s0 for sec in sections]
         self._os = [o[0] for o in offsets]
         self.lane_ids = sorted({ln.id for sec in sections for ln in sec.left + sec.right})
@@ -114,6 +119,8 @@ class Road:
         return g.point(s - g.s0)
 
     def heading(self, s: float) -> float:
+        if self._hdg is not None and s - s == 0.0:  # s finite
+            return self._hdg
         g = self._geom(s)
         u = s - g.s0
         return g.hdg + g.k0 * u + 0.5 * g.dk * u * u

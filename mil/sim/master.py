@@ -335,10 +335,10 @@ class _Binding:
         world = self.scenario.new_traffic(self.n_steps)
         sig = self.cosim.system.signals
         ego_slots = [slot_of[sig[n]] for n in ("x_m", "v_mps", "a_mps2")]
-        cols = np.array([c for c, _ in self.live_cols], dtype=int)
-        idx = np.array([i for _, i in self.live_cols], dtype=int)
-        self.series[0, cols] = world.rows[0, idx]
-        return world, ego_slots, cols, idx
+        first = self.series[0]
+        for c, i in self.live_cols:
+            first[c] = world.row[i]
+        return world, ego_slots, self.live_cols
 
     def _run_loop(self, loop: LoopState, world=None) -> tuple[str, str, int]:
         """Initialise, then step and exchange to the end or to a collision; (status, message,
@@ -404,12 +404,13 @@ class _Binding:
     def _step_traffic(self, world, vec: np.ndarray, k: int) -> bool:
         """The storyboard at t_k from the ego's state in the value vector, its world at
         t_(k+1) into the scenario matrix; True when its StopTrigger has fired."""
-        traffic_, ego_slots, cols, idx = world
+        traffic_, (sx, sv, sa), cols = world
         if traffic_.done:
             return True
-        x, v, a = (float(vec[s]) for s in ego_slots)
-        row = traffic_.step(x, v, a)
-        self.series[k + 1, cols] = row[idx]
+        row = traffic_.step(vec.item(sx), vec.item(sv), vec.item(sa))
+        series = self.series[k + 1]
+        for c, i in cols:  # a handful: cheaper than numpy's fancy indexing
+            series[c] = row[i]
         return False
 
     def _input_ports(self, order: list[str], ifaces: Mapping[str, FmuInterface],

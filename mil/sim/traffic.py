@@ -58,6 +58,9 @@ class _Seen:
     reached_at_k: int | None = None  # step at which the intrusion first reached 0.3 m
     target: bool = False
     start_intrusion_m: float | None = None  # for the reference driver's lateral movement
+    # the body's heading relative to the ego's lane and what it gives (see _turned)
+    rel: float = math.nan
+    turned: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 class Traffic:
@@ -79,9 +82,12 @@ class Traffic:
         self.delay_steps = math.ceil(PERCEPTION_DELAY_S / self.h - 1e-9)
         self.seen = {n: _Seen() for n in self.others}
         self.k = 0
-        self.rows = np.zeros((n_steps + 1, len(COLUMNS)))
-        self.entity_rows = {n: np.full((n_steps + 1, len(ENTITY_FIELDS)), np.nan)
-                            for n in xosc.entities}
+        self.n_rows = n_steps + 1
+        # the sensor's rows and every entity's ENTITY_FIELDS each step (flat), as Python
+        # lists: arrays only after the run
+        self._rows: list[list[float]] = []
+        self._trace: list[float] = []
+        self._traced = [self.run.ents[n] for n in xosc.entities]
         self._last = {"pv": (self.x0_m + _FAR_M, 0.0, 4.5), "leader": (self.x0_m + _FAR_M,
                                                                        0.0, 4.5)}
         self._observe(0)
@@ -91,7 +97,12 @@ class Traffic:
         """The storyboard's StopTrigger fired."""
         return bool(self.run.done)
 
-    def step(self, ego_x_m: float, ego_v_mps: float, ego_a_mps2: float = 0.0) -> np.ndarray:
+    @property
+    def row(self) -> list[float]:
+        """The sensor's latest reading: one row of :data:`COLUMNS`."""
+        return self._rows[-1]
+
+    def step(self, ego_x_m: float, ego_v_mps: float, ego_a_mps2: float = 0.0) -> list[float]:
         """Storyboard at t_k with the ego at ``ego_x_m`` (plant frame), then the world and
         its sensor reading at t_(k+1): one row of :data:`COLUMNS`."""
         self.run.step(ego_x_m - self.x0_m, ego_v_mps, ego_a_mps2)
@@ -100,7 +111,7 @@ class Traffic:
         # engine does it (StoryboardRun._predict_ego); the lane frame measures from there
         h = self.h
         self._observe(self.k, ego_x_m + ego_v_mps * h + 0.5 * ego_a_mps2 * h * h)
-        return self.rows[self.k]
+        return self._rows[-1]
 
     # --- the sensor rule -----------------------------------------------------------------
 
@@ -109,21 +120,21 @@ class Traffic:
         its speed and acceleration, at ``ego_x_m`` in the plant's frame)."""
         run, road = self.run, self.xosc.road
         ents = run.ents  # the engine's own entities: no world coordinates needed here
-        if k < len(self.rows):
-            for name, rows in self.entity_rows.items():
-                e = ents[name]
-                rows[k] = (e.s, e.t, e.v, e.lane_id)
+        if k < self.n_rows:
+            trace = self._trace
+            for e in self._traced:
+                trace += (e.s, e.t, e.v, e.lane_id)
         ego_x = self.x0_m if ego_x_m is None else ego_x_m
         ego_road_heading = road.heading(ents[self.ego].s)
         ahead = []  # (gap_m, name, x_m, v_mps, length_m, intrusion_m, target)
         threat = 0.0
         for name in self.others:
-            e, info, seen = ents[name], self.info[name], self.seen[name]
+            e, seen = ents[name], self.seen[name]
             ds, dt, half_lane = run.lane_frame(name)
             rel = road.heading(e.s) + e.h - ego_road_heading
-            c, s = abs(math.cos(rel)), abs(math.sin(rel))
-            half_long = 0.5 * (info.length_m * c + info.width_m * s)
-            half_lat = 0.5 * (info.length_m * s + info.width_m * c)
+            if rel != seen.rel:
+                seen.rel, seen.turned = rel, self._turned(self.info[name], rel)
+            half_long, half_lat, cos_rel = seen.turned
             intrusion = min(2.0 * half_lane, half_lane + half_lat - abs(dt))
             self._acquire(k, seen, intrusion)
             if ds <= 0.0:  # beside or behind the ego: not a target, not a cut-in ahead
@@ -138,22 +149,30 @@ class Traffic:
                 seen.start_intrusion_m = intrusion
             if not seen.target and intrusion > -2.0 * half_lane:  # up to the next lane
                 threat = max(threat, intrusion - seen.start_intrusion_m)
-            v_along = e.v * math.cos(rel)
+            v_along = e.v * cos_rel
             ahead.append((gap, name, ego_x + ds, v_along, 2.0 * half_long, intrusion,
                           seen.target, e.a))
-        targets = sorted(a for a in ahead if a[6])
-        row = self.rows[k]
+        targets = [a for a in ahead if a[6]]
+        targets.sort()
         if targets:
             pv, leader = targets[0], (targets[1] if len(targets) > 1 else None)
         else:
             pv = max(ahead, key=lambda a: (a[5], -a[0])) if ahead else None
             leader = None
-        self._fill(row, "pv", pv)
-        self._fill(row, "leader", leader)
-        row[_COL["pv_acquired"]] = row[_COL["pv_in_lane"]]
-        row[_COL["pv_intrusion_m"]] = pv[5] if pv is not None else -10.0
-        row[_COL["threat_movement_m"]] = threat
-        row[_COL["lead_accel_mps2"]] = targets[0][7] if targets else 0.0
+        lx, lv, l_in, l_len = self._slot("leader", leader)
+        px, pv_v, p_in, p_len = self._slot("pv", pv)
+        # in COLUMNS' order; pv_acquired is pv_in_lane
+        self._rows.append([lx, lv, l_in, l_len, px, pv_v, p_in, p_in, p_len,
+                        pv[5] if pv is not None else -10.0, threat,
+                        targets[0][7] if targets else 0.0])
+
+    @staticmethod
+    def _turned(info, rel: float) -> tuple[float, float, float]:
+        """(half the body's extent along the ego's lane, across it, cos rel) for a body at
+        heading ``rel`` relative to the lane (the same for +0.0 and -0.0)."""
+        c, s = abs(math.cos(rel)), abs(math.sin(rel))
+        return (0.5 * (info.length_m * c + info.width_m * s),
+                0.5 * (info.length_m * s + info.width_m * c), math.cos(rel))
 
     def _acquire(self, k: int, seen: _Seen, intrusion_m: float) -> None:
         if intrusion_m <= 0.0:  # the body left the lane: no target any more
@@ -165,32 +184,37 @@ class Traffic:
         if seen.reached_at_k is not None and k - seen.reached_at_k >= self.delay_steps:
             seen.target = True
 
-    def _fill(self, row: np.ndarray, slot: str, obj) -> None:
+    def _slot(self, slot: str, obj) -> tuple[float, float, float, float]:
+        """(x, v, in_lane, length) of a plant slot holding ``obj``."""
         if obj is None:  # an empty slot: the last vehicle's values, out of the lane
             x, v, length = self._last[slot]
-            in_lane = 0.0
-        else:
-            _, _, x, v, length, _, target, _ = obj
-            in_lane = 1.0 if target else 0.0
-            self._last[slot] = (x, v, length)
-        row[_COL[f"{slot}_x_m"]] = x
-        row[_COL[f"{slot}_v_mps"]] = v
-        row[_COL[f"{slot}_length_m"]] = length
-        row[_COL[f"{slot}_in_lane"]] = in_lane
+            return x, v, 0.0, length
+        _, _, x, v, length, _, target, _ = obj
+        self._last[slot] = (x, v, length)
+        return x, v, 1.0 if target else 0.0, length
 
     # --- after the run -------------------------------------------------------------------
 
     def columns(self, rows: int) -> dict[str, np.ndarray]:
         """Every live column for the first ``rows`` steps."""
-        return {name: self.rows[:rows, i].copy() for i, name in enumerate(COLUMNS)}
+        table = np.zeros((self.n_rows, len(COLUMNS)))  # rows never observed: 0
+        table[:len(self._rows)] = self._rows[:self.n_rows]
+        return {name: table[:rows, i].copy() for i, name in enumerate(COLUMNS)}
 
     def entity_outputs(self, rows: int) -> dict[str, np.ndarray]:
         """Per entity its road position, speed and lane: ``traffic.<entity>.<field>``."""
-        ego = self.entity_rows[self.ego]
+        names = list(self.info)
+        trace = np.array(self._trace, dtype=float).reshape(-1, len(names), len(ENTITY_FIELDS))
+        entity_rows = {}
+        for j, name in enumerate(names):
+            arr = np.full((self.n_rows, len(ENTITY_FIELDS)), np.nan)
+            arr[:len(trace)] = trace[:, j]
+            entity_rows[name] = arr
+        ego = entity_rows[self.ego]
         last = rows - 1
         if last > 0 and np.isnan(ego[last, 0]):  # the plant's last step: the engine never saw it
             ego[last] = ego[last - 1]
             ego[last, 0] += ego[last - 1, 2] * self.h
         return {f"traffic.{name}.{fld}": arr[:rows, j].copy()
-                for name, arr in self.entity_rows.items()
+                for name, arr in entity_rows.items()
                 for j, fld in enumerate(ENTITY_FIELDS)}
