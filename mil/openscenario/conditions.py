@@ -95,6 +95,22 @@ class ConditionRun:
     def trigger(tr: m.Trigger | None) -> TriggerRun | None:
         return None if tr is None else TriggerRun(tr)
 
+    def never(self, run, dead: set) -> bool:
+        """True when the condition can never be true in ``run``, so that :meth:`value` is
+        False every time whatever its edge and delay: a distance (never negative) below
+        a value <= 0 or at most a value < 0, or a state other than standby of an element in
+        ``dead`` (events and actions that can never start)."""
+        w, kind = self.c.what, self._kind
+        if kind == "entity":
+            return bool(w.entities) and w.kind == "reldist" and (
+                (w.rule == "lessThan" and w.value <= 0.0)
+                or (w.rule == "lessOrEqual" and w.value < 0.0))
+        if kind == "state":
+            return run.elements[w.ref] in dead and self._state != "standby"
+        if kind == "transition":
+            return run.elements[w.ref] in dead and self._state.endswith("Transition")
+        return False
+
     def raw(self, run) -> bool:
         w, kind = self.c.what, self._kind
         if kind == "time":
@@ -152,12 +168,19 @@ class TriggerRun:
     """A trigger: OR over condition groups, AND within one. Every condition is evaluated
     each time (so that edges are tracked even when another group already decides)."""
 
-    __slots__ = ("groups",)
+    __slots__ = ("groups", "dead")
 
     def __init__(self, tr: m.Trigger):
         self.groups = [[ConditionRun(c) for c in g] for g in tr.groups]
+        self.dead = False  # can never fire (see never()): value() skips the evaluation
+
+    def never(self, run, dead: set) -> bool:
+        """Every group is empty or holds a condition that is never true."""
+        return all(not g or any(c.never(run, dead) for c in g) for g in self.groups)
 
     def value(self, run) -> bool:
+        if self.dead:  # what evaluating would say; the conditions' memory stays unread
+            return False
         result = False
         for g in self.groups:
             ok = bool(g)

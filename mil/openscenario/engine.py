@@ -114,6 +114,7 @@ class StoryboardRun:
         self.acts: list[_Element] = []
         self._build()
         self.stop = ConditionRun.trigger(sc.storyboard.stop)
+        self._find_dead()
         for name, actions in sc.storyboard.init:
             for act in actions:
                 self._init_action(self.ents[name], act)
@@ -143,6 +144,27 @@ class StoryboardRun:
                             ee = self._el(ev.name, "event", (ev, ConditionRun.trigger(ev.start)), me)
                             for ac in ev.actions:
                                 self._el(ac.name, "action", ac, ee)
+
+    def _find_dead(self) -> None:
+        """Mark the triggers that can never fire (TriggerRun.never): an event starts only
+        when its trigger fires, so the event of such a trigger and its actions stay in
+        standby, which in turn can make state conditions on them never true."""
+        events = [e for e in self.elements.values() if e.kind == "event"]
+        dead: set[_Element] = set()
+        grew = True
+        while grew:
+            grew = False
+            for ev in events:
+                trig = ev.data[1]
+                if ev not in dead and trig is not None and trig.never(self, dead):
+                    dead.add(ev)
+                    dead.update(ev.children)
+                    grew = True
+        triggers = [ev.data[1] for ev in events] + [self.stop] + \
+            [t for a in self.acts for t in a.data[1:]]
+        for trig in triggers:
+            if trig is not None:
+                trig.dead = trig.never(self, dead)
 
     def _el(self, name: str, kind: str, data, parent) -> _Element:
         e = _Element(name, kind, data, parent)
@@ -441,8 +463,12 @@ class StoryboardRun:
         """The entity's body centre relative to the ego's: (distance along the ego's lane,
         positive ahead; lateral offset from the ego lane's centre line, positive left; half
         the ego lane's width there)."""
-        road, ego, ent = self.road, self.ego, self.ents[name]
-        es, _ = ego.centre()
+        return self.lane_frame_of(self.ents[name])
+
+    def lane_frame_of(self, ent: Ent) -> tuple[float, float, float]:
+        """:meth:`lane_frame` of the entity ``ent``."""
+        road = self.road
+        es, _ = self.ego.centre()
         cs, ct = ent.centre()
         if self._flat_lane is not None:
             centre_t, half = self._flat_lane

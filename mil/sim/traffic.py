@@ -88,6 +88,8 @@ class Traffic:
         self._rows: list[list[float]] = []
         self._trace: list[float] = []
         self._traced = [self.run.ents[n] for n in xosc.entities]
+        self._ego_ent = self.run.ents[self.ego]
+        self._sensed = [(n, self.run.ents[n], self.seen[n], self.info[n]) for n in self.others]
         self._last = {"pv": (self.x0_m + _FAR_M, 0.0, 4.5), "leader": (self.x0_m + _FAR_M,
                                                                        0.0, 4.5)}
         self._observe(0)
@@ -119,21 +121,20 @@ class Traffic:
         """The sensor at t_k: every entity at t_k (the ego extrapolated from t_(k-1) with
         its speed and acceleration, at ``ego_x_m`` in the plant's frame)."""
         run, road = self.run, self.xosc.road
-        ents = run.ents  # the engine's own entities: no world coordinates needed here
         if k < self.n_rows:
             trace = self._trace
             for e in self._traced:
                 trace += (e.s, e.t, e.v, e.lane_id)
         ego_x = self.x0_m if ego_x_m is None else ego_x_m
-        ego_road_heading = road.heading(ents[self.ego].s)
+        ego_road_heading = road.heading(self._ego_ent.s)
         ahead = []  # (gap_m, name, x_m, v_mps, length_m, intrusion_m, target)
         threat = 0.0
-        for name in self.others:
-            e, seen = ents[name], self.seen[name]
-            ds, dt, half_lane = run.lane_frame(name)
+        # the engine's own entities: no world coordinates needed here
+        for name, e, seen, info in self._sensed:
+            ds, dt, half_lane = run.lane_frame_of(e)
             rel = road.heading(e.s) + e.h - ego_road_heading
             if rel != seen.rel:
-                seen.rel, seen.turned = rel, self._turned(self.info[name], rel)
+                seen.rel, seen.turned = rel, self._turned(info, rel)
             half_long, half_lat, cos_rel = seen.turned
             intrusion = min(2.0 * half_lane, half_lane + half_lat - abs(dt))
             self._acquire(k, seen, intrusion)
