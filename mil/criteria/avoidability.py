@@ -164,11 +164,36 @@ def simulate_cchd_world(world, scene, step_s: float,
             # without reacting, run into the CCHD from behind
             closing = row[pv_x] > plant.x_m and plant.v_mps > row[pv_v]
         command = driver.command(closing)
+        if k % _SETTLED_EVERY == 0 and command == 0.0 and a_out == 0.0 and \
+                _settled(world, row, plant, driver):
+            break  # nothing left that could change the outcome
         driver.advance(step_s)
         row = world.step(plant.x_m, plant.v_mps, plant.a_mps2)
         plant.advance(a_out, step_s)  # the step's sensing is ``sensed`` (no overlap)
         a_out = command
     return CchdOutcome(False, None, None, min_gap, driver.brake_at_s)
+
+
+#: How often (steps) simulate_cchd_world asks whether the rest of the run is settled.
+_SETTLED_EVERY = 25
+
+
+def _settled(world, row, plant: Plant, driver: CchdDriver) -> bool:
+    """The CCHD's outcome can no longer change (its commands being 0): it drives on at a
+    constant speed (no actuator or vehicle acceleration, no resistance), every later row
+    is this one (Traffic.settled), and this row has no object in the lane (no target, no
+    contact), no braking lead vehicle and no lateral movement that makes the driver
+    perceive a risk, so the driver never brakes."""
+    from mil.sim.traffic import COLUMNS
+
+    col = COLUMNS.index
+    return (driver.risk_at_s is None and plant.a_act_mps2 == 0.0
+            and plant.a_mps2 == 0.0 and plant.resistance_mps2(plant.v_mps) == 0.0
+            and row[col("pv_in_lane")] == 0.0 and row[col("leader_in_lane")] == 0.0
+            and row[col("lead_accel_mps2")] > -LEAD_DECEL_RISK_MPS2
+            and driver.lateral0_m is not None
+            and row[col("threat_movement_m")] - driver.lateral0_m <= driver.params.wander_m
+            and world.settled(plant.v_mps))
 
 
 def r157_ttc_note(trace: Trace) -> str:

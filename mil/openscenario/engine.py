@@ -447,6 +447,29 @@ class StoryboardRun:
         if not a.children:
             self._end(a, "endTransition")
 
+    def frozen(self) -> bool:
+        """Nothing but the entities' travel along their lanes at their speeds can change any
+        more (the StopTrigger aside, which only ends the run): no action runs and no trigger
+        that could start or end an element can ever fire (TriggerRun.dead)."""
+        if any(e.lon is not None or e.lat is not None for e in self.movers):
+            return False
+        for act in self.acts:
+            _, start, stop = act.data
+            if act.state == "standby" and (start is None or not start.dead):
+                return False
+            if act.state != "running":
+                continue
+            if stop is not None and not stop.dead:
+                return False
+            for g in act.children:
+                for man in g.children:
+                    for ev in man.children:
+                        trig = ev.data[1]
+                        if ev.state == "running" or (man.state == "running" and ev.state ==
+                                                     "standby" and (trig is None or not trig.dead)):
+                            return False
+        return True
+
     # -------------------------------------------------------------- views
     def state_of(self, e: Ent) -> EntityState:
         road = self.road

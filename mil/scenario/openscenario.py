@@ -147,11 +147,11 @@ class OpenScenarioCase:
     def trajectory(self) -> pd.DataFrame:
         return pd.DataFrame()  # nothing replayed: the traffic is stepped live
 
-    def new_traffic(self, n_steps: int):
+    def new_traffic(self, n_steps: int, entity_trace: bool = True):
         """A fresh world for one run (:class:`mil.sim.traffic.Traffic`)."""
         from mil.sim.traffic import Traffic
 
-        return Traffic(self.xosc, self.sv.x0_m, self.step_size_s, n_steps)
+        return Traffic(self.xosc, self.sv.x0_m, self.step_size_s, n_steps, entity_trace)
 
     def to_dict(self) -> dict[str, Any]:
         return {"schema": "openscenario", "name": self.name, "file": str(self.path),

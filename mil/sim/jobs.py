@@ -289,7 +289,7 @@ def _world(sc, rows: int):
     if getattr(sc, "new_traffic", None) is None:
         return None
     n_steps = int(round(float(sc.duration_s) / float(sc.step_size_s)))
-    factory = lambda: sc.new_traffic(n_steps)  # noqa: E731
+    factory = lambda: sc.new_traffic(n_steps, entity_trace=False)  # noqa: E731
     # the reference drivers' outcome depends on the file and its parameter values only: the
     # same for every system run on the case (mil.criteria.avoidability caches it by this)
     factory.cache_key = (sc.content_hash(), n_steps)

@@ -67,10 +67,12 @@ class Traffic:
     """One run's world: a fresh :class:`~mil.openscenario.StoryboardRun` and the sensor.
 
     ``xosc``: the loaded :class:`~mil.openscenario.XoscScenario`; ``x0_m``: the ego's centre
-    at t = 0 in the plant's frame; ``step_s``: the communication step.
+    at t = 0 in the plant's frame; ``step_s``: the communication step; ``entity_trace``:
+    keep every entity's state for :meth:`entity_outputs` (a reference driver needs none).
     """
 
-    def __init__(self, xosc, x0_m: float, step_s: float, n_steps: int):
+    def __init__(self, xosc, x0_m: float, step_s: float, n_steps: int,
+                 entity_trace: bool = True):
         self.xosc, self.x0_m, self.h = xosc, float(x0_m), float(step_s)
         self.run = xosc.new_run(step_s=step_s)
         self.ego = xosc.ego
@@ -87,7 +89,7 @@ class Traffic:
         # lists: arrays only after the run
         self._rows: list[list[float]] = []
         self._trace: list[float] = []
-        self._traced = [self.run.ents[n] for n in xosc.entities]
+        self._traced = [self.run.ents[n] for n in xosc.entities] if entity_trace else []
         self._ego_ent = self.run.ents[self.ego]
         self._sensed = [(n, self.run.ents[n], self.seen[n], self.info[n]) for n in self.others]
         self._last = {"pv": (self.x0_m + _FAR_M, 0.0, 4.5), "leader": (self.x0_m + _FAR_M,
@@ -193,6 +195,17 @@ class Traffic:
         _, _, x, v, length, _, target, _ = obj
         self._last[slot] = (x, v, length)
         return x, v, 1.0 if target else 0.0, length
+
+    def settled(self, ego_v_mps: float) -> bool:
+        """With the ego going on at the constant speed ``ego_v_mps``, every later row is the
+        latest one: the storyboard is frozen (StoryboardRun.frozen) on a straight road of
+        uniform lanes and every other entity is more than a metre behind the ego (rounding
+        over a run is far below that) and not faster, so it stays behind, unseen."""
+        run = self.run
+        if not (run.road.straight and run.road.uniform) or not run.frozen():
+            return False
+        return all(run.lane_frame_of(e)[0] < -1.0 and e.v <= ego_v_mps
+                   for _, e, _, _ in self._sensed)
 
     # --- after the run -------------------------------------------------------------------
 

@@ -47,3 +47,20 @@ def test_the_cchd_still_cannot_avoid_the_unavoidable_cut_in_defaults():
                  "CutInVehicle_HeadwayDistanceTrigger_dx0_m": "10.0",
                  "CutInVehicle_LaneChange_MaxLateralVelocity_Vy_mps": "3.0"})
     assert out.collided and out.impact_speed_mps > 4.0
+
+
+def test_a_settled_world_ends_the_cchd_early_with_the_same_outcome(monkeypatch):
+    # dx0 = 0: the cut-in never starts (a freespace distance below 0) and the CCHD passes
+    # the slower vehicle; from then on nothing can change its outcome, so the 300 s run
+    # ends once that is so, with what the whole run gives
+    from mil.criteria import avoidability
+
+    params = {"CutInVehicle_HeadwayDistanceTrigger_dx0_m": "0.0",
+              "CutInVehicle_RelativeInitSpeed_Ve0_Vo0_kph": "-20.0"}
+    calls = []
+    real = avoidability._settled
+    monkeypatch.setattr(avoidability, "_settled", lambda *a: calls.append(real(*a)) or calls[-1])
+    early = _cchd(params)
+    assert calls[-1] and len(calls) < 100  # ended after a fraction of the 7,500 steps
+    monkeypatch.setattr(avoidability, "_settled", lambda *a: False)
+    assert early == _cchd(params)
