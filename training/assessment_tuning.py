@@ -1,12 +1,17 @@
-"""Choose the self-assessment's settings (tau_s, power) on the VALIDATION split only.
+"""Choose the self-assessment's settings (tau_s, prior_weight, floor_mps2) on the
+VALIDATION split only.
 
 ``python -m training.assessment_tuning [--data DIR] [--resources DIR]``: the shipped
 predictor on the validation events of the training data, as they are and perturbed
-(training/perturb.py: 5 Hz resampling, measurement noise, a switch to both halfway); for
-every candidate, per (set, horizon) after the warm-up, the ratio of the combined RMSE to
-the better of the net's and persistence's. The rule, fixed before any candidate was
-scored: the smallest worst ratio over every set and horizon wins, ties (within 0.005) to
-the mean ratio. No test split and no held-out condition of `mil evaluate` is used.
+(training/perturb.py: 5 Hz resampling, measurement noise, a switch to both halfway), and
+each again with the net replaced by its own prediction made 1 s earlier (a net gone
+wrong). For every candidate, per (set, horizon) after the warm-up, the bars `mil evaluate`
+reports (training/assessment_eval.py): combined <= 1.05 x persistence, <= the net where
+the net is worse than persistence, >= 80 % of the net's gain kept at 1 s and 2 s where it
+has one. The rule, fixed before any candidate was scored: the fewest bars missed over
+every set and horizon; ties to the largest worst gain kept at 1 s and 2 s, then to the
+smallest worst ratio of the combined RMSE to the better of net and persistence. No test
+split and no held-out condition of `mil evaluate` is used.
 """
 from __future__ import annotations
 
@@ -21,11 +26,13 @@ from fmus.predictor.predictor_core import LstmPredictor
 from training import perturb
 from training.dataset import load_dataset, split_events
 
-#: The candidates (tau_s, power, bias, floor_mps2). A first grid (tau 4 s, power 2 and 4,
-#: bias 1 to 2, floor 0.05 and 0.2) showed the larger floor and bias ahead on every
-#: measure; this second one, scored on the same validation sets, extends them.
-GRID = tuple(pa.Settings(*c) for c in itertools.product((4.0,), (2.0, 4.0),
-                                                          (1.5, 2.0, 3.0), (0.2, 0.4)))
+#: The candidates (tau_s, prior_weight, floor_mps2) of the shrunk least-squares weights
+#: (fmus/predictor/predictor_assessment.py; docs/training.md "Self-assessment: settings").
+GRID = tuple(pa.Settings(*c) for c in itertools.product((4.0, 8.0, 16.0), (0.8, 0.9, 1.0),
+                                                          (0.3, 0.4, 0.5, 0.6)))
+GAIN_KEPT = 0.8  # the bars of training/assessment_eval.py
+WORSE = 1.05
+GAIN_HORIZONS_S = (1.0, 2.0)
 STALE_S = 1.0  # the stand-in for a net gone wrong: its own prediction made 1 s earlier
 
 
@@ -67,8 +74,7 @@ def scored_sets(core: LstmPredictor, data: Path) -> tuple[dict, list[float], flo
     """{name: (seqs, net predictions, net RMSE, persistence RMSE)} after the warm-up."""
     sets, hz, dt, _ = validation_sets(data)
     out = {}
-    for name in ("validation", "validation_switch"):
-        seqs = sets[name]
+    for name, seqs in sets.items():
         net = net_predictions(core, seqs)
         per = [np.repeat(s.raw["a_sv_mps2"][:, None], len(hz), axis=1) for s in seqs]
         r_per = rmse_after_warmup(per, seqs, hz, dt)
@@ -87,19 +93,25 @@ def main(argv: list[str] | None = None) -> int:
     for name, (_, _, r_net, r_per) in sets.items():
         print(f"{name}: net / persistence RMSE @0.2 s {r_net[2]:.3f} / {r_per[2]:.3f}, "
               f"@1 s {r_net[10]:.3f} / {r_per[10]:.3f}, @2 s {r_net[20]:.3f} / {r_per[20]:.3f}")
+    gain_at = [int(np.argmin(np.abs(np.asarray(hz) - h))) for h in GAIN_HORIZONS_S]
     results = {}
     for cand in GRID:
-        ratios = []
+        missed, worst_kept, worst_ratio = 0, np.inf, 0.0
         for seqs, net, r_net, r_per in sets.values():
             comb = [pa.combine_sequence(s.raw["a_sv_mps2"], p, hz, dt, cand)[0]
                     for s, p in zip(seqs, net, strict=True)]
-            ratios.append(rmse_after_warmup(comb, seqs, hz, dt) / np.minimum(r_net, r_per))
-        r = np.concatenate(ratios)
-        results[cand] = (float(r.max()), float(r.mean()))
-        print(f"{cand}: worst ratio {r.max():.3f}  mean {r.mean():.3f}", flush=True)
-    best_worst = min(v[0] for v in results.values())
-    tied = {k: v for k, v in results.items() if v[0] <= best_worst + 0.005}
-    print(f"chosen: {min(tied, key=lambda k: tied[k][1])}")
+            r = rmse_after_warmup(comb, seqs, hz, dt)
+            missed += int(np.sum((r > WORSE * r_per) | ((r_net > r_per) & (r > r_net))))
+            for j in gain_at:
+                if r_net[j] < r_per[j]:
+                    kept = (r_per[j] - r[j]) / (r_per[j] - r_net[j])
+                    missed += int(kept < GAIN_KEPT)
+                    worst_kept = min(worst_kept, kept)
+            worst_ratio = max(worst_ratio, float(np.max(r / np.minimum(r_net, r_per))))
+        results[cand] = (missed, -worst_kept, worst_ratio)
+        print(f"{cand}: bars missed {missed}, worst gain kept {worst_kept:.2f}, "
+              f"worst ratio {worst_ratio:.3f}", flush=True)
+    print(f"chosen: {min(results, key=results.get)}")
     return 0
 
 

@@ -3,19 +3,25 @@ persistence's, and the two combined by them (docs/fmus.md "Self-assessment").
 
 The predictor learns the true acceleration one frame later (it is an input), so for each
 horizon h it knows, ceil(h / dt) frames after a prediction, how wrong that prediction was,
-and how wrong persistence a(t + h) = a(t) was. :class:`SelfAssessment` keeps both squared
-errors per horizon in exponentially weighted sums (time constant ``tau_s``) and publishes
+and how wrong persistence a(t + h) = a(t) was. :class:`SelfAssessment` keeps, per horizon,
+the exponentially weighted sums (time constant ``tau_s``) of the net's squared errors
+S_nn, persistence's S_pp and their product S_np, and publishes the weight of the
+least-squares combination of the two, shrunk towards a prior weight w0:
 
-    w_h = P^p / (P^p + (N / k)^p),   P = S_p + F_h,   N = S_n + F_h,
+    w_h = clip((S_pp - S_np + F_h w0) / (S_nn + S_pp - 2 S_np + F_h), 0, 1),
     combined = w_h net + (1 - w_h) a(t),
 
-S_n, S_p the net's and persistence's exponentially weighted mean squared errors at h, p
-the ``power``, k the ``bias`` and F_h = (floor_mps2 · h / 1 s)² an evidence floor: for
-p = 1, k = 1, F = 0 these are inverse-MSE weights (Bates & Granger 1969); p > 1 leans
-harder towards the recently better one; k > 1 trusts the net until its recent MSE exceeds
-k times persistence's; the floor keeps errors far below it (calm driving, where both are
-right) from deciding. Before the first realised error at h (the warm-up, the first
-ceil(h / dt) frames) both sums are 0 and w_h = 1 / (1 + k^-p), the weight the floor gives.
+which minimises  w² S_nn + (1 - w)² S_pp + 2 w (1 - w) S_np + F_h (w - w0)²: the recent
+squared error of the combination plus a penalty for leaving w0. With F_h = 0 these are the
+optimal combination weights of Bates & Granger (1969), which use the errors' correlation:
+the net's and persistence's errors move together (both miss what nobody saw coming), so
+inverse-MSE weights, which ignore that, keep giving persistence a share where the net is
+plainly better. F_h = (floor_mps2 · h / 1 s)² is the evidence floor: errors far below it
+(calm driving, where both are right) barely move w from w0, errors well above it decide.
+Before the first realised error at h (the warm-up, the first ceil(h / dt) frames) the
+sums are 0 and w_h = w0. The sums are not normalised: a stream's first errors count
+against F_h with their small weight (1 - exp(-dt / tau)), so evidence builds up over
+seconds rather than from one frame.
 
 The truth of a prediction made at frame m for m·dt + h lies between frames (linear
 interpolation, as the training targets: training/dataset.py ``future_values``); it is
@@ -33,17 +39,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: Forgetting time constant of the error sums [s]. TAU_S, POWER, BIAS and FLOOR_MPS2 were
+#: Forgetting time constant of the error sums [s]. TAU_S, PRIOR_WEIGHT and FLOOR_MPS2 were
 #: chosen together by training/assessment_tuning.py on the validation split and its
 #: perturbations (docs/training.md "Self-assessment"), never on a test condition.
-TAU_S = 4.0
-#: Exponent of the weights (1: inverse-MSE).
-POWER = 2.0
-#: The net's handicap: w_h = 1/2 where its recent MSE is BIAS times persistence's.
-BIAS = 1.5
+TAU_S = 16.0
+#: w0: the net's weight before any evidence, and where calm driving leaves it.
+PRIOR_WEIGHT = 0.8
 #: Evidence floor: an RMSE [m/s²] at 1 s (proportional to h) below which errors barely
 #: move the weights.
-FLOOR_MPS2 = 0.2
+FLOOR_MPS2 = 0.3
 #: Where the settings come from in meta.json (optional; the defaults above otherwise).
 META_KEY = "self_assessment"
 
@@ -53,8 +57,7 @@ class Settings:
     """The combination's settings (``meta["self_assessment"]``; the defaults above)."""
 
     tau_s: float = TAU_S
-    power: float = POWER
-    bias: float = BIAS
+    prior_weight: float = PRIOR_WEIGHT
     floor_mps2: float = FLOOR_MPS2
 
     @classmethod
@@ -66,12 +69,15 @@ class Settings:
         out = cls(**{k: float(cfg.get(k, getattr(cls, k))) for k in SETTING_KEYS})
         for k in SETTING_KEYS:
             v = getattr(out, k)
-            if not (v > 0 and math.isfinite(v)):
+            if k == "prior_weight":
+                if not 0.0 <= v <= 1.0:
+                    raise ValueError(f"{META_KEY}.{k}: must lie in [0, 1], got {v!r}")
+            elif not (v > 0 and math.isfinite(v)):
                 raise ValueError(f"{META_KEY}.{k}: must be a positive number, got {v!r}")
         return out
 
 
-SETTING_KEYS = ("tau_s", "power", "bias", "floor_mps2")
+SETTING_KEYS = ("tau_s", "prior_weight", "floor_mps2")
 
 
 def horizon_lags(horizon_s, sample_time_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -93,8 +99,7 @@ class SelfAssessment:
         self.depth = int(self.lag.max())
         self.settings = settings
         self.decay = math.exp(-sample_time_s / settings.tau_s)
-        self.power = settings.power
-        self.inv_bias = 1.0 / settings.bias
+        self.prior = settings.prior_weight
         self.floor = (settings.floor_mps2 * np.asarray(horizon_s, dtype=np.float64)) ** 2
         self._cols = np.arange(self.n_h)
         self.reset()
@@ -103,10 +108,11 @@ class SelfAssessment:
         """Forget every error: the warm-up starts again."""
         self.net_hist = np.zeros((self.depth, self.n_h))  # net's predictions, frame % depth
         self.a_hist = np.zeros(self.depth + 1)  # a(t), frame % (depth + 1)
-        self.sse = np.zeros((2, self.n_h))  # weighted squared errors: net, persistence
+        # weighted sums of the errors' products: net², persistence², net · persistence
+        self.sse = np.zeros((3, self.n_h))
         self.sw = np.zeros(self.n_h)  # weighted count of realised errors
         self.frames = 0
-        self.weight = np.full(self.n_h, 1.0 / (1.0 + self.inv_bias ** self.power))
+        self.weight = np.full(self.n_h, self.prior)
 
     def step(self, a_now: float, net: np.ndarray) -> np.ndarray:
         """Learn the errors that frame ``frames`` realises, then combine ``net`` (H,)."""
@@ -123,10 +129,12 @@ class SelfAssessment:
             gain = np.where(known, 1.0 - self.decay, 0.0)
             self.sse[0] = lam * self.sse[0] + gain * e_net * e_net
             self.sse[1] = lam * self.sse[1] + gain * e_per * e_per
+            self.sse[2] = lam * self.sse[2] + gain * e_net * e_per
             self.sw = lam * self.sw + gain
-        s_net = ((self.sse[0] + self.floor) * self.inv_bias) ** self.power
-        s_per = (self.sse[1] + self.floor) ** self.power
-        self.weight = s_per / (s_net + s_per)
+        s_nn, s_pp, s_np = self.sse
+        num = (s_pp - s_np) + self.floor * self.prior
+        den = (s_nn + s_pp - 2.0 * s_np) + self.floor  # E[(e_net - e_per)²] + F > 0
+        self.weight = np.minimum(np.maximum(num / den, 0.0), 1.0)
         net = np.asarray(net, dtype=np.float64)
         self.net_hist[n % self.depth] = net
         self.a_hist[n % (self.depth + 1)] = a_now
@@ -180,7 +188,7 @@ def warmup_mask(n_frames: int, horizon_s, sample_time_s: float) -> np.ndarray:
 
 
 def native_constants(sa: SelfAssessment) -> dict:
-    """What the C twin needs: lags, fractions, floors, the per-frame decay, power, 1/bias."""
+    """What the C twin needs: lags, fractions, floors, the per-frame decay, the prior."""
     return {"lag": [int(x) for x in sa.lag], "frac": [float(x) for x in sa.frac],
             "floor": [float(x) for x in sa.floor], "depth": sa.depth, "decay": sa.decay,
-            "power": sa.power, "inv_bias": sa.inv_bias}
+            "prior": sa.prior}

@@ -22,19 +22,23 @@ def _future(a: np.ndarray, t: int) -> np.ndarray:
 def test_an_oracle_net_has_zero_realised_error_and_takes_the_weight():
     """The errors are matched to the right past predictions (lag and interpolation): a net
     that predicts the future exactly has zero error at every horizon, and wins."""
-    a = np.sin(0.07 * np.arange(300)) * 2.0
+    a = np.sin(0.07 * np.arange(1000)) * 2.0
     sa = pa.SelfAssessment(HZ, DT)
     for t in range(220):
         sa.step(a[t], _future(a, t))
     rmse_net, rmse_per = sa.recent_rmse()
     assert np.max(rmse_net) < 1e-12
     assert np.all(rmse_per > 1e-3)
-    assert np.all(sa.weight > 0.97)
+    w_early = sa.weight.copy()
+    assert np.all(w_early > sa.prior)
+    for t in range(220, 900):  # evidence builds up over the forgetting time (16 s)
+        sa.step(a[t], _future(a, t))
+    assert np.all(sa.weight > np.maximum(w_early, 0.93))
 
 
 def test_warm_up_gives_the_prior_weight_until_the_first_realised_error():
-    sa = pa.SelfAssessment(HZ, DT, pa.Settings(bias=2.0, power=2.0))
-    prior = 1.0 / (1.0 + 0.5 ** 2)
+    prior = 0.6
+    sa = pa.SelfAssessment(HZ, DT, pa.Settings(prior_weight=prior))
     a = np.linspace(0.0, -3.0, 100)
     lag, _ = pa.horizon_lags(HZ, DT)
     mask = pa.warmup_mask(100, HZ, DT)
@@ -54,7 +58,9 @@ def test_a_net_far_worse_than_persistence_is_dropped():
     a = np.cumsum(rng.normal(0.0, 0.02, 400))  # slowly drifting: persistence is good
     sa = pa.SelfAssessment(HZ, DT)
     comb = np.array([sa.step(a[t], a[t] + rng.normal(0.0, 2.0, len(HZ))) for t in range(400)])
-    assert np.all(sa.weight < 0.05)
+    # the evidence floor grows with h: up to 1 s ahead the net is dropped, at 3 s it keeps
+    # a fifth after 16 s of noise (docs/fmus.md "Self-assessment")
+    assert np.all(sa.weight[np.array(HZ) <= 1.0] < 0.05) and np.all(sa.weight < 0.25)
     err_comb = np.abs(comb[200:] - a[200:, None]).mean()
     assert err_comb < 0.2  # the net alone is off by ~1.6 m/s² on average
 
@@ -77,10 +83,41 @@ def test_state_round_trip_reproduces_the_stream():
 
 def test_settings_from_meta():
     assert pa.Settings.from_meta({}) == pa.Settings()
-    s = pa.Settings.from_meta({"self_assessment": {"tau_s": 2.0, "bias": 1.2}})
-    assert (s.tau_s, s.bias, s.power) == (2.0, 1.2, pa.POWER)
+    s = pa.Settings.from_meta({"self_assessment": {"tau_s": 2.0, "prior_weight": 0.5}})
+    assert (s.tau_s, s.prior_weight, s.floor_mps2) == (2.0, 0.5, pa.FLOOR_MPS2)
     with pytest.raises(ValueError, match="tau_s"):
         pa.Settings.from_meta({"self_assessment": {"tau_s": 0}})
+    with pytest.raises(ValueError, match="prior_weight"):
+        pa.Settings.from_meta({"self_assessment": {"prior_weight": 1.5}})
+
+
+def test_the_weight_is_the_shrunk_least_squares_combination():
+    """w minimises the recent squared error of w net + (1 - w) persistence plus
+    F (w - w0)^2: checked against a brute-force search over w on the same sums."""
+    rng = np.random.default_rng(7)
+    a = np.cumsum(rng.normal(0.0, 0.05, 300))
+    net = a[:, None] + rng.normal(0.0, 0.3, (300, len(HZ)))
+    sa = pa.SelfAssessment(HZ, DT)
+    for t in range(300):
+        sa.step(a[t], net[t])
+    s_nn, s_pp, s_np = sa.sse
+    grid = np.linspace(0.0, 1.0, 20001)[:, None]
+    cost = (grid ** 2 * s_nn + (1 - grid) ** 2 * s_pp + 2 * grid * (1 - grid) * s_np
+            + sa.floor * (grid - sa.prior) ** 2)
+    np.testing.assert_allclose(sa.weight, grid[np.argmin(cost, axis=0), 0], atol=1e-4)
+
+
+def test_a_net_whose_errors_follow_persistence_but_smaller_gets_the_whole_weight():
+    """Correlated errors: where the net misses the same changes as persistence, only less,
+    persistence adds nothing and the net takes w = 1 (inverse-MSE weights would not)."""
+    rng = np.random.default_rng(5)
+    a = np.cumsum(rng.normal(0.0, 0.3, 600))
+    sa = pa.SelfAssessment(HZ, DT)
+    lag, frac = pa.horizon_lags(HZ, DT)
+    for t in range(600):
+        future = _future(a, t)
+        sa.step(a[t], future + 0.5 * (a[t] - future))  # half of persistence's error
+    assert np.all(sa.weight[lag < 500] == 1.0)
 
 
 NAMES = ("a_pred_next", "a_pred_10", "a_pred_30", "net_weight_1s", "net_weight_3s",
@@ -114,7 +151,8 @@ def test_fmu_state_round_trip_after_the_warm_up(fmu_paths, native_fmu_paths, nat
         fmu.close()
     assert first == again
     assert first[-1]["rmse_persistence_1s_mps2"] > 0.0
-    assert 0.0 < first[-1]["net_weight_1s"] < 1.0
+    w = first[-1]["net_weight_1s"]
+    assert 0.0 <= w <= 1.0 and w != pa.PRIOR_WEIGHT  # the errors have moved it
 
 
 def test_native_equals_python_within_1e_6(tmp_path):

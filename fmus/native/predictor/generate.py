@@ -140,7 +140,7 @@ def _assessment_lines(core: predictor_core.LstmPredictor, arr) -> list[str]:
     c = predictor_assessment.native_constants(sa)
     return ["/* self-assessment (predictor_assessment.native_constants) */",
             f"#define SA_DEPTH {c['depth']}", f"#define SA_DECAY {c['decay']!r}",
-            f"#define SA_POWER {c['power']!r}", f"#define SA_INV_BIAS {c['inv_bias']!r}",
+            f"#define SA_PRIOR {c['prior']!r}",
             arr("SA_LAG", "int", [str(x) for x in c["lag"]]),
             arr("SA_FRAC", "double", [repr(x) for x in c["frac"]]),
             arr("SA_FLOOR", "double", [repr(x) for x in c["floor"]])]

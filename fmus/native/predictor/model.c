@@ -359,11 +359,13 @@ static void assess_step(ModelState *s, double a_now, const double net[N_OUT],
             const double e_per = s->sa_a_hist[made % (SA_DEPTH + 1)] - truth;
             s->sa_sse[0][j] = SA_DECAY * s->sa_sse[0][j] + (1.0 - SA_DECAY) * e_net * e_net;
             s->sa_sse[1][j] = SA_DECAY * s->sa_sse[1][j] + (1.0 - SA_DECAY) * e_per * e_per;
+            s->sa_sse[2][j] = SA_DECAY * s->sa_sse[2][j] + (1.0 - SA_DECAY) * e_net * e_per;
             s->sa_sw[j] = SA_DECAY * s->sa_sw[j] + (1.0 - SA_DECAY);
         }
-        const double q_net = pow((s->sa_sse[0][j] + SA_FLOOR[j]) * SA_INV_BIAS, SA_POWER);
-        const double q_per = pow(s->sa_sse[1][j] + SA_FLOOR[j], SA_POWER);
-        const double w = q_per / (q_net + q_per);
+        const double s_nn = s->sa_sse[0][j], s_pp = s->sa_sse[1][j], s_np = s->sa_sse[2][j];
+        const double num = (s_pp - s_np) + SA_FLOOR[j] * SA_PRIOR;
+        const double den = (s_nn + s_pp - 2.0 * s_np) + SA_FLOOR[j];
+        const double w = fmin(fmax(num / den, 0.0), 1.0);
         s->sa_weight[j] = w;
         out[j] = w * net[j] + (1.0 - w) * a_now;
     }

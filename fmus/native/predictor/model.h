@@ -11,7 +11,7 @@ typedef struct {
      * of the last frames (ring buffers), weighted squared errors (net, persistence), their
      * weighted count, the weights and the frames seen */
     double sa_net_hist[SA_DEPTH][N_OUT], sa_a_hist[SA_DEPTH + 1];
-    double sa_sse[2][N_OUT], sa_sw[N_OUT], sa_weight[N_OUT];
+    double sa_sse[3][N_OUT], sa_sw[N_OUT], sa_weight[N_OUT];
     double sa_frames;
 } ModelState;
 
