@@ -155,6 +155,11 @@ class Traffic:
             v_along = e.v * cos_rel
             ahead.append((gap, name, ego_x + ds, v_along, 2.0 * half_long, intrusion,
                           seen.target, e.a))
+        if not ahead:  # both slots empty: their last vehicles, out of the lane (_slot)
+            (lx, lv, l_len), (px, pv_v, p_len) = self._last["leader"], self._last["pv"]
+            self._rows.append([lx, lv, 0.0, l_len, px, pv_v, 0.0, 0.0, p_len, -10.0, threat,
+                               0.0])
+            return
         targets = [a for a in ahead if a[6]]
         targets.sort()
         if targets:
@@ -166,8 +171,8 @@ class Traffic:
         px, pv_v, p_in, p_len = self._slot("pv", pv)
         # in COLUMNS' order; pv_acquired is pv_in_lane
         self._rows.append([lx, lv, l_in, l_len, px, pv_v, p_in, p_in, p_len,
-                        pv[5] if pv is not None else -10.0, threat,
-                        targets[0][7] if targets else 0.0])
+                           pv[5] if pv is not None else -10.0, threat,
+                           targets[0][7] if targets else 0.0])
 
     @staticmethod
     def _turned(info, rel: float) -> tuple[float, float, float]:
