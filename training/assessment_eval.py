@@ -114,6 +114,14 @@ def assessment_checks(table: dict, name: str) -> list[dict]:
              "failing_horizons_s": lost, "pass": not lost}]
 
 
+def set_assessment(all_preds: dict, seqs, horizon_s, sample_time_s: float, name: str) -> dict:
+    """One set's per-horizon table after the warm-up and its checks ({} without lstm_sa)."""
+    if SA_MODEL not in all_preds:
+        return {}
+    table = horizon_table(all_preds, seqs, horizon_s, sample_time_s)
+    return {**table, "checks": assessment_checks(table, name)}
+
+
 def format_horizon_table(table: dict) -> str:
     """Plain text: RMSE after the warm-up per reported horizon, then the paired CIs."""
     r = table["rmse_by_horizon_s"]

@@ -92,6 +92,10 @@ class StageClock:
         print(f"mil evaluate: [{i}/{len(self.stages)}] {name}{note}: {last}; {left}; "
               f"{_fmt(time.perf_counter() - self._t0)} so far", file=sys.stderr, flush=True)
 
+    def record(self, name: str, seconds: float) -> None:
+        """A task's time measured elsewhere (a worker process), kept like a stage's."""
+        self.times[name] = seconds
+
     def finish(self) -> None:
         if self._current is not None:
             self.times[self._current] = time.perf_counter() - self._started

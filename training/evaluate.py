@@ -25,13 +25,12 @@ from pathlib import Path
 import numpy as np
 
 from mil.errors import InputError
-from training import eval_cache
+from training import eval_cache, side_by_side
 from training.assessment_eval import (
     SA_MODEL,
-    assessment_checks,
     format_horizon_table,
-    horizon_table,
     self_assessing,
+    set_assessment,
 )
 from training.dataset import (
     DEFAULT_FEATURE_SET,
@@ -117,6 +116,7 @@ class EvalConfig:
     heldout: bool = True  # also score on the held-out generator settings (training.heldout)
     heldout_dir: Path = Path("reports/heldout")
     model_cache: bool = True  # trained nets kept in the user cache (training/eval_cache.py)
+    jobs: int = 0  # processes training nets side by side (training/side_by_side.py; 0: auto)
 
 
 def acceptance_checks(models: dict) -> list[dict]:
@@ -168,15 +168,22 @@ def run_evaluation(cfg: EvalConfig) -> dict:
     nets = [x for x in NET_MODELS if x in cfg.models]
     from training.heldout import CONDITIONS, PERTURBED, evaluate_heldout
 
+    jobs = cfg.jobs or side_by_side.default_jobs(cfg.train.device)
+    if jobs > 1:  # the cores shared out between nets trained side by side
+        cfg = replace(cfg, train=replace(cfg.train, threads=side_by_side.net_threads(
+            cfg.train.threads, jobs)))
     clock = eval_cache.StageClock(
-        [f"{m} seed {seed}" for seed in cfg.seeds for m in nets] + ["baselines"]
+        ([side_by_side.STAGE] if jobs > 1 else [])
+        + [f"{m} seed {seed}" for seed in cfg.seeds for m in nets] + ["baselines"]
         + ([f"held-out {c.name}" for c in CONDITIONS] + [f"held-out {n}" for n in PERTURBED]
            if cfg.heldout else []) + ["report"], show=cfg.progress,
         remember=eval_cache.enabled(cfg.model_cache))
+    trained = side_by_side.prepare(cfg, ds, split, reused, nets, jobs, clock)
     for seed in cfg.seeds:
         for m in nets:
             clock.start(f"{m} seed {seed}")
-            _evaluate_net(m, seed, cfg, ds, split, reused, test_seqs, range_mps2, run)
+            _evaluate_net(m, seed, cfg, ds, split, reused, test_seqs, range_mps2, run,
+                          trained.get((m, seed)))
     clock.start("baselines")
     if "lstm" in run.net_fns:
         _add_self_assessing(run, test_seqs, hz, ds.sample_time_s, range_mps2)
@@ -211,7 +218,8 @@ def run_evaluation(cfg: EvalConfig) -> dict:
         "models": models,
         "skipped": run.skipped,
         "acceptance": acceptance_checks(models),
-        "assessment": _test_split_assessment(run, test_seqs, hz, ds.sample_time_s),
+        "assessment": set_assessment(run.all_preds, test_seqs, hz, ds.sample_time_s,
+                                     "test split"),
         "subsets": _subsets(test_seqs, run.net_fns, base_fns, hz),
         "heldout": heldout,
         "training": run.training,
@@ -233,14 +241,6 @@ def _add_self_assessing(run: _Collected, test_seqs, hz: list[float], dt: float,
         run.per_seed[SA_MODEL].append(score(preds, test_seqs, hz, range_mps2))
         run.all_preds.setdefault(SA_MODEL, []).append(preds)
     run.examples[SA_MODEL] = run.all_preds[SA_MODEL][0]
-
-
-def _test_split_assessment(run: _Collected, test_seqs, hz: list[float], dt: float) -> dict:
-    """The test split's per-horizon table after the warm-up and issue 23's checks."""
-    if SA_MODEL not in run.all_preds:
-        return {}
-    table = horizon_table(run.all_preds, test_seqs, hz, dt)
-    return {**table, "checks": assessment_checks(table, "test split")}
 
 
 @dataclass
@@ -276,8 +276,10 @@ def _reused_checkpoints(cfg: EvalConfig, ds, split) -> dict:
 
 
 def _evaluate_net(m: str, seed: int, cfg: EvalConfig, ds, split, reused: dict,
-                  test_seqs, range_mps2: float, run: _Collected) -> None:
-    """Train (or reuse) one net for one seed, score it on the test events, record it."""
+                  test_seqs, range_mps2: float, run: _Collected,
+                  trained: Path | None = None) -> None:
+    """Train (or reuse) one net for one seed, score it on the test events, record it;
+    ``trained``: its checkpoint, trained already (training/side_by_side.py)."""
     ckpt_path = Path(cfg.out_dir) / "checkpoints" / f"{m}_seed{seed}.pt"
     train_cfg = replace(cfg.train, model=m, seed=seed)
     cached = eval_cache.model_path(m, seed, eval_cache.model_key(
@@ -286,8 +288,8 @@ def _evaluate_net(m: str, seed: int, cfg: EvalConfig, ds, split, reused: dict,
     reuse = (m, seed) in reused
     if reuse:
         model, ckpt = reused[(m, seed)]
-    elif cached is not None and cached.is_file():
-        model, ckpt = _reused_checkpoint(cached, ds, split)
+    elif trained is not None or (cached is not None and cached.is_file()):
+        model, ckpt = _reused_checkpoint(trained or cached, ds, split)
     else:
         res = train_model(ds, split, train_cfg, progress=cfg.progress)
         model, ckpt = res.model, res.checkpoint

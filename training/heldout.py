@@ -99,6 +99,17 @@ def _provenance(c: Condition) -> dict:
             "generator_version": GENERATOR_VERSION}
 
 
+def is_built(c: Condition, heldout_dir: Path) -> bool:
+    """The condition's set is there and was made with its current settings."""
+    out = Path(heldout_dir) / c.name
+    marker = out / PROVENANCE_FILE
+    try:
+        return json.loads(marker.read_text()) == _provenance(c) and \
+            (out / "events.csv").is_file()
+    except (OSError, ValueError):
+        return False
+
+
 def build_condition(c: Condition, heldout_dir: Path, progress: bool = False) -> Path:
     """The extraction output of one condition (built unless already there and current)."""
     from mil.cli import main as mil
@@ -106,8 +117,7 @@ def build_condition(c: Condition, heldout_dir: Path, progress: bool = False) -> 
     out = Path(heldout_dir) / c.name
     prov = _provenance(c)
     marker = out / PROVENANCE_FILE
-    if marker.is_file() and json.loads(marker.read_text()) == prov and \
-            (out / "events.csv").is_file():
+    if is_built(c, heldout_dir):
         return out
     rec = out / "recordings"
     quiet = [] if progress else ["--no-progress"]

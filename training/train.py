@@ -184,10 +184,14 @@ def _check_config(config: TrainConfig) -> None:
                          f"{config.cutin_weight}", field="--cutin-weight")
 
 
-def _epoch(model, opt, data: _Data, config: TrainConfig, rng, device) -> None:
-    """One pass over the training sequences in random order, each randomly cropped."""
+def _epoch(model, opt, data: _Data, config: TrainConfig, rng, device) -> float:
+    """One pass over the training sequences in random order, each randomly cropped; the
+    epoch's training loss: the mean of its mini-batch losses weighted by their valid
+    entries (what Matlab's training plot shows; a second pass over the whole training set
+    in eval mode only for this curve cost a quarter of each epoch)."""
     model.train()
     order = rng.permutation(len(data.lengths))
+    total, count = 0.0, 0
     for start in range(0, len(order), config.batch_size):
         idx = order[start:start + config.batch_size]
         xb, yb, mb = _cropped_batch(data.x_tr, data.y_tr, data.m_tr, data.lengths, idx,
@@ -200,6 +204,9 @@ def _epoch(model, opt, data: _Data, config: TrainConfig, rng, device) -> None:
         opt.zero_grad()
         loss.backward()
         opt.step()
+        n = int(mb.sum())
+        total, count = total + float(loss.detach()) * n, count + n
+    return total / count if count else math.nan
 
 
 def _fit(model, data: _Data, config: TrainConfig, rng, device, progress: bool):
@@ -214,8 +221,7 @@ def _fit(model, data: _Data, config: TrainConfig, rng, device, progress: bool):
     bar = _StopProgress(config, progress)
     try:
         for epoch in range(1, config.max_epochs + 1):
-            _epoch(model, opt, data, config, rng, device)
-            train_loss = _evaluate_loss(model, data.x_tr, data.y_tr, data.m_tr, device, data.w_tr)
+            train_loss = _epoch(model, opt, data, config, rng, device)
             val_loss = _evaluate_loss(model, data.x_va, data.y_va, data.m_va, device, data.w_va)
             if not (math.isfinite(train_loss) and math.isfinite(val_loss)):
                 stop_reason = "diverged (non-finite loss)"

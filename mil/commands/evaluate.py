@@ -24,6 +24,10 @@ def add_arguments(parser) -> None:
                              "built on first use, a few minutes) (default: %(default)s)")
     parser.add_argument("--heldout-dir", default="reports/heldout", metavar="DIR",
                         help="where the held-out sets are built and kept (default: %(default)s)")
+    parser.add_argument("-j", "--jobs", type=int, default=0, metavar="N",
+                        help="processes that train the nets and build the held-out sets side "
+                             "by side, each net with --threads / N torch threads (default: "
+                             "every core on a CPU, 1 on a GPU)")
     parser.add_argument("--checkpoints", default=None, metavar="DIR",
                         help="reuse <model>_seed<N>.pt from here instead of training")
     parser.add_argument("--model-cache", action=argparse.BooleanOptionalAction, default=True,
@@ -40,6 +44,8 @@ def run(args) -> int:
         seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
     except ValueError:
         raise InputError(f"not a list of integers: {args.seeds!r}", field="--seeds") from None
+    if args.jobs < 0:
+        raise InputError(f"must be >= 1 (or 0: automatic), got {args.jobs}", field="--jobs")
     models = list(ALL_MODELS) if args.model == "all" else \
         [m.strip() for m in args.model.split(",") if m.strip()]
     cfg = EvalConfig(
@@ -48,7 +54,7 @@ def run(args) -> int:
         train=train_config(args),
         checkpoints_dir=Path(args.checkpoints) if args.checkpoints else None,
         heldout=args.heldout, heldout_dir=Path(args.heldout_dir),
-        model_cache=args.model_cache,
+        model_cache=args.model_cache, jobs=args.jobs,
         progress=not args.no_progress)
     metrics = run_evaluation(cfg)
     print(format_table(metrics))

@@ -277,3 +277,20 @@ def test_evaluate_reuses_cached_nets_until_a_setting_changes(toy_dir, tmp_path, 
     assert calls == [1]
     assert main([*args, "--lr", "1e-3", "--out", str(tmp_path / "d"), "--no-model-cache"]) in (0, 1)
     assert calls == [1, 1]
+
+
+def test_nets_trained_side_by_side_equal_nets_trained_in_turn(toy_dir, tmp_path, monkeypatch):
+    """--jobs 2 trains the two nets in two processes (one torch thread each of --threads
+    2): the same checkpoints' scores as training them in turn with one thread."""
+    monkeypatch.setenv("MIL_CACHE", "0")
+    args = ["evaluate", "--data", str(toy_dir), "--seeds", "0,1", "--model",
+            "lstm,constant_accel", "--max-epochs", "2", "--lr", "1e-3", "--no-progress",
+            "--no-heldout"]
+    assert main([*args, "--jobs", "2", "--threads", "2", "--out", str(tmp_path / "a")]) in (0, 1)
+    assert main([*args, "--jobs", "1", "--threads", "1", "--out", str(tmp_path / "b")]) in (0, 1)
+    side, turn = (json.loads((tmp_path / d / "metrics.json").read_text()) for d in "ab")
+    assert side["train_config"]["threads"] == turn["train_config"]["threads"] == 1
+    assert side["models"]["lstm"]["rmse"] == turn["models"]["lstm"]["rmse"]
+    assert side["training"]["lstm"]["1"]["epochs"] == 2
+    assert (tmp_path / "a" / "checkpoints" / "lstm_seed1.pt").is_file()
+    assert main([*args, "--jobs", "-1"]) == 2
