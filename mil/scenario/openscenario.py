@@ -74,8 +74,11 @@ class OpenScenarioCase:
     @property
     def xosc(self):
         """The loaded :class:`mil.openscenario.XoscScenario` (read once per process)."""
-        return _load(str(self.path.resolve()), tuple(sorted(self.parameters.items())),
-                     self.allow_paths)
+        key = self.__dict__.get("_cached_key")
+        if key is None:  # resolved in each process (its own folder), once: ~0.7 ms a time
+            key = self._cached_key = (str(self.path.resolve()),
+                                      tuple(sorted(self.parameters.items())), self.allow_paths)
+        return _load(*key)
 
     def __getstate__(self) -> dict:
         # no loaded file travels with the case: each process reads its own
@@ -145,7 +148,11 @@ class OpenScenarioCase:
 
     @property
     def trajectory(self) -> pd.DataFrame:
-        return pd.DataFrame()  # nothing replayed: the traffic is stepped live
+        """Empty: nothing is replayed, the traffic is stepped live (one frame per case)."""
+        frame = self.__dict__.get("_cached_trajectory")
+        if frame is None:
+            frame = self._cached_trajectory = pd.DataFrame()
+        return frame
 
     def new_traffic(self, n_steps: int, entity_trace: bool = True):
         """A fresh world for one run (:class:`mil.sim.traffic.Traffic`)."""
