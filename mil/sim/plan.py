@@ -453,10 +453,14 @@ def verify(patterns: list[str], *, systems: list[str] | None = None,
 #: the 300-run job of all shipped systems ran at 148x (Python FMUs) and 818x (native) in
 #: all, so 74x and 409x per worker, rounded down. A loaded machine is slower.
 DRY_RUN_XRT = {"python": 70.0, "native": 400.0}
-#: The same for OpenSCENARIO runs, whose storyboard (and the CCHD reference's second one)
-#: is played in Python each step: at most this fast whatever the FMUs (measured with native
-#: mpc the same day: R157 4.3.2's 1,225 runs 375x per worker, 4.4.1's 29,750 runs 419x).
-DRY_RUN_XRT_XOSC = 375.0
+#: OpenSCENARIO runs cost a worker DRY_RUN_XOSC_RUN_S each (loading the permutation's
+#: storyboard, binding, the criteria) plus their simulated time at DRY_RUN_XRT_XOSC, the
+#: speed of the storyboard, the sensor and the CCHD reference played in Python each step,
+#: with native FMUs (with the Python FMUs their step cost adds): fitted to R157 4.3.2's
+#: 1,225 runs (23,957 simulated s, 28.6 s wall) and 4.4.1's 29,750 runs (1,828,089 s,
+#: 835.7 s) with native mpc, -j 2, 2026-12-25 at a4f3042 (docs/running.md).
+DRY_RUN_XOSC_RUN_S = 0.042
+DRY_RUN_XRT_XOSC = 4400.0
 #: Runs per file whose constant-speed length stands for all (spread over the file).
 DRY_RUN_SAMPLE = 24
 
@@ -502,13 +506,16 @@ def dry_run(patterns: list[str], *, systems: list[str] | None = None,
     total = (len(scenarios) + len(cases)) * n_sys
     kind = "native" if native else "python"
     w = workers or os.cpu_count() or 1
-    xrt_xosc = min(DRY_RUN_XRT[kind], DRY_RUN_XRT_XOSC)
-    est = n_sys * (sim_yaml / DRY_RUN_XRT[kind] + sim_xosc / xrt_xosc) / w
+    # the Python FMUs' step cost adds to the storyboard's (the native ones' is in the fit)
+    xrt_xosc = 1.0 / (1.0 / DRY_RUN_XRT_XOSC + (0.0 if native else 1.0 / DRY_RUN_XRT[kind]))
+    est = n_sys * (sim_yaml / DRY_RUN_XRT[kind] + sim_xosc / xrt_xosc
+                   + len(cases) * DRY_RUN_XOSC_RUN_S) / w
     lines.append(f"total: {total} runs ({n_sys} system{'s' if n_sys != 1 else ''}), "
                  f"{sum(c.outside for c in counts)} outside the constraints (not run), "
                  f"about {simulated * n_sys:,.0f} simulated s (the mean length of {DRY_RUN_SAMPLE} runs per "
                  "file with the Ego at constant speed)")
     lines.append(f"estimate: about {est / 60:.1f} min on {w} worker{'s' if w != 1 else ''} "
                  f"with {kind} FMUs (at {DRY_RUN_XRT[kind]:.0f}x real time per worker, "
-                 f"OpenSCENARIO runs at {xrt_xosc:.0f}x)")
+                 f"OpenSCENARIO runs at {xrt_xosc:.0f}x plus {DRY_RUN_XOSC_RUN_S * 1000:.0f} ms "
+                 "each)")
     return "\n".join(lines)
