@@ -1,11 +1,11 @@
 """`mil evaluate`'s first stage: the nets it has to train and the held-out sets it has to
 build, side by side in ``jobs`` worker processes.
 
-On a CPU, one net trained with 2 torch threads is hardly faster than with 1 (its
-matrices are small: the ANN took 126-158 s with two and 128-150 s with one on the 2-core
-machine, docs/training.md "What takes how long"), and building a held-out set (`mil
-synth` + `mil extract`) is single-threaded; so ``jobs`` processes, each net with
-``threads // jobs`` torch threads, get through the same work sooner. Each net is trained exactly as `mil train` trains it
+On a CPU, one net trained with 2 torch threads is far from twice as fast as with 1 (its
+matrices are small: about 1.4x on the 2-core machine, docs/training.md "What takes how
+long"), and building a held-out set (`mil synth` + `mil extract`) is single-threaded; so
+``jobs`` processes, each net with ``threads // jobs`` torch threads, get through the
+same work sooner. Each net is trained exactly as `mil train` trains it
 (same seed, same settings, the thread count part of its cache key), so the result does
 not depend on which process trained it or in what order.
 """

@@ -188,7 +188,7 @@ def _epoch(model, opt, data: _Data, config: TrainConfig, rng, device) -> float:
     """One pass over the training sequences in random order, each randomly cropped; the
     epoch's training loss: the mean of its mini-batch losses weighted by their valid
     entries (what Matlab's training plot shows; a second pass over the whole training set
-    in eval mode only for this curve cost a quarter of each epoch)."""
+    in eval mode only for this curve cost 28-33 % of each epoch)."""
     model.train()
     order = rng.permutation(len(data.lengths))
     total, count = 0.0, 0
