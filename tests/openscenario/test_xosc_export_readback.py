@@ -8,10 +8,11 @@ import pytest
 
 pytest.importorskip("scenariogeneration")
 
+from mil_run_support import SHIPPED_SCENARIOS  # noqa: E402
+
 from mil.export.xosc import export_scenario, read_polyline  # noqa: E402
 from mil.openscenario import load_xosc  # noqa: E402
 from mil.scenario import load_scenario  # noqa: E402
-from mil_run_support import SHIPPED_SCENARIOS  # noqa: E402
 
 
 def test_exported_replay_plays_the_recorded_trajectories(tmp_path: Path) -> None:
