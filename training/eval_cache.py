@@ -59,6 +59,15 @@ def model_path(model: str, seed: int, key: str) -> Path:
     return cache_dir() / f"{model}_seed{seed}-{key}.pt"
 
 
+def cached_model(data_hash: str, split: dict, train_config, use: bool = True) -> Path | None:
+    """Where the cache keeps the net ``train_config`` trains (its model and seed set) on
+    this data and split; None when the cache is off (``use`` false or MIL_CACHE=0)."""
+    if not enabled(use):
+        return None
+    return model_path(train_config.model, train_config.seed,
+                      model_key(data_hash, split, train_config))
+
+
 class StageClock:
     """Per-stage progress lines with estimates from the last run on this machine."""
 

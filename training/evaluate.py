@@ -282,9 +282,7 @@ def _evaluate_net(m: str, seed: int, cfg: EvalConfig, ds, split, reused: dict,
     ``trained``: its checkpoint, trained already (training/side_by_side.py)."""
     ckpt_path = Path(cfg.out_dir) / "checkpoints" / f"{m}_seed{seed}.pt"
     train_cfg = replace(cfg.train, model=m, seed=seed)
-    cached = eval_cache.model_path(m, seed, eval_cache.model_key(
-        ds.data_hash, split.as_dict(), train_cfg)) if eval_cache.enabled(cfg.model_cache) \
-        else None
+    cached = eval_cache.cached_model(ds.data_hash, split.as_dict(), train_cfg, cfg.model_cache)
     reuse = (m, seed) in reused
     if reuse:
         model, ckpt = reused[(m, seed)]

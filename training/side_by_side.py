@@ -107,18 +107,19 @@ def prepare(cfg, ds, split, reused: dict, nets: list[str], jobs: int, clock) -> 
     from training import eval_cache
     from training.heldout import CONDITIONS, is_built
 
-    use_cache = eval_cache.enabled(cfg.model_cache)
     todo: list[NetTask] = []
     for seed in cfg.seeds:
         for m in nets:
             if (m, seed) in reused:
                 continue
             train_cfg = replace(cfg.train, model=m, seed=seed)
-            path = (eval_cache.model_path(m, seed, eval_cache.model_key(
-                ds.data_hash, split.as_dict(), train_cfg)) if use_cache
-                else Path(cfg.out_dir) / "checkpoints" / f"{m}_seed{seed}.pt")
-            if not (use_cache and path.is_file()):
-                todo.append(NetTask(m, seed, train_cfg, path))
+            cached = eval_cache.cached_model(ds.data_hash, split.as_dict(), train_cfg,
+                                             cfg.model_cache)
+            if cached is None:  # no cache: where the evaluation keeps its checkpoints
+                todo.append(NetTask(m, seed, train_cfg, Path(cfg.out_dir) / "checkpoints"
+                                    / f"{m}_seed{seed}.pt"))
+            elif not cached.is_file():
+                todo.append(NetTask(m, seed, train_cfg, cached))
     builds = [c for c in CONDITIONS if not is_built(c, cfg.heldout_dir)] if cfg.heldout else []
     if jobs < 2 or len(todo) + len(builds) < 2:
         return {}  # nothing to share out: trained and built in turn, as they come
