@@ -155,16 +155,11 @@ class Traffic:
             v_along = e.v * cos_rel
             ahead.append((gap, name, ego_x + ds, v_along, 2.0 * half_long, intrusion,
                           seen.target, e.a))
-        if not ahead:  # both slots empty: their last vehicles, out of the lane (_slot)
-            (lx, lv, l_len), (px, pv_v, p_len) = self._last["leader"], self._last["pv"]
-            self._rows.append([lx, lv, 0.0, l_len, px, pv_v, 0.0, 0.0, p_len, -10.0, threat,
-                               0.0])
-            return
         targets = [a for a in ahead if a[6]]
-        targets.sort()
         if targets:
+            targets.sort()
             pv, leader = targets[0], (targets[1] if len(targets) > 1 else None)
-        else:
+        else:  # no target: the object ahead that intrudes furthest, if any
             pv = max(ahead, key=lambda a: (a[5], -a[0])) if ahead else None
             leader = None
         lx, lv, l_in, l_len = self._slot("leader", leader)
